@@ -116,7 +116,7 @@ class Runner {
 
   void say(const std::string& line) {
     if (live_ && progress_shown_) std::cout << "\r\033[K";
-    std::cout << line << "\n";
+    std::cout << line << std::endl;  // flushed: a log file or a pipe shows a long stage as it runs
     progress_shown_ = false;
     show_progress(false);
   }
@@ -133,7 +133,7 @@ class Runner {
   }
 
   void on_line(Watched& w, const std::string& line, bool is_error) {
-    w.log << line << "\n";
+    w.log << line << std::endl;
     if (auto progress = parse_progress_line(line)) {
       display_.update(*progress);
       show_progress(true);

@@ -24,6 +24,11 @@ ExplicitSolver::ExplicitSolver(const PipeModel& model, const Material& material,
   for (std::size_t d = 0; d < n_dofs_; ++d) inverse_mass_[d] = 1.0 / model.lumped_mass[d / 3];
 }
 
+void ExplicitSolver::set_local_damping(double local) {
+  if (!(local >= 0.0 && local < 1.0)) throw std::invalid_argument("explicit solver: local damping must be in [0, 1)");
+  local_damping_ = local;
+}
+
 void ExplicitSolver::set_time_step(double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("explicit solver: time step must be > 0");
   dt_ = dt;
@@ -67,7 +72,19 @@ void ExplicitSolver::step() {
     if (!free_[d]) continue;
     const double v_old = velocity_[d];
     damping_power += damping_ * v_old * v_old / inverse_mass_[d];
-    const double acceleration = (applied_force_[d] - internal_force_[d]) * inverse_mass_[d];
+    double force = applied_force_[d] - internal_force_[d];
+    if (local_damping_ > 0.0) {
+      // Cundall's local damping, as YADE's NewtonIntegrator: the unbalanced
+      // force loses the fraction `local` when it drives the motion and gains
+      // it when it opposes it (sign taken at the mid-step velocity estimate).
+      const double v_estimate = v_old + 0.5 * dt_n * force * inverse_mass_[d];
+      const double removed = force * v_estimate > 0.0 ? local_damping_ * force
+                             : force * v_estimate < 0.0 ? -local_damping_ * force
+                                                        : 0.0;
+      force -= removed;
+      damping_power += removed * v_old;
+    }
+    const double acceleration = force * inverse_mass_[d];
     velocity_[d] = (damping_minus * v_old + dt_n * acceleration) * damping_plus;
     displacement_[d] += dt_next * velocity_[d];
     loading_[d] = applied_force_[d];

@@ -79,6 +79,10 @@ FeSettings read_fe_settings(const Section& fe) {
     settings.damping.reference_frequency =
         s->number("reference_frequency", 0.0, casefile::non_negative(),
                   "angular frequency damped at `ratio`, rad/s; 0 = first axial mode of the pipe held at one end");
+    settings.damping.local =
+        s->number("local", 0.0, casefile::between(0.0, 0.99),
+                  "Cundall's local non-viscous damping of the nodal forces (as YADE's grains, 0.2); damps the "
+                  "pipe ringing against the grains at any frequency without dragging a steady pull");
     s->finish();
   }
   if (const auto s = fe.optional_section("timestep")) {

@@ -13,6 +13,7 @@ PipeSimulation::PipeSimulation(FeSettings settings)
       stiffness_(model_) {
   loading_.apply_supports(solver_);
   solver_.set_damping_coefficient(damping_coefficient(settings_));
+  solver_.set_local_damping(settings_.damping.local);
   const bool constant_tangent = settings_.material->is_linear() && settings_.kinematics == Kinematics::small_strain;
   recompute_every_ = settings_.timestep.recompute_every ? settings_.timestep.recompute_every
                      : constant_tangent                 ? 0

@@ -18,6 +18,7 @@ RunRecorder::RunRecorder(PipeSimulation& simulation, ResultsWriter& writer, doub
   writer.run_attribute("density", s.density);
   writer.run_attribute("damping_ratio", s.damping.ratio);
   writer.run_attribute("damping_coefficient", simulation.solver().damping_coefficient());
+  writer.run_attribute("local_damping", simulation.solver().local_damping());
   writer.run_attribute("leading_end", to_string(s.leading_end));
   writer.run_attribute("trailing_end", to_string(s.trailing_end));
   writer.run_attribute("gauge_position", s.pipe.length - s.output.gauge_distance);

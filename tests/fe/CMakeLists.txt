@@ -5,6 +5,7 @@ set(fe_tests
   test_materials
   test_patch
   test_static_relaxation
+  test_local_damping
   test_stable_step
   test_energy
   test_standalone_run

@@ -1,5 +1,5 @@
-// Dynamic relaxation (eq. 9 with mass-proportional damping) to the static
-// solutions the pull-out depends on.
+// Dynamic relaxation (eq. 9 with mass-proportional damping, and with local
+// damping on top) to the static solutions the pull-out depends on.
 // - Bar pulled at one end by a force F (roller at the other end, so the
 //   state is exactly uniform uniaxial stress, which the elements represent
 //   exactly): u = F L / (E A) within 0.5 %, the budget for the residual of the
@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace fdcosim::fe {
 namespace {
@@ -35,7 +36,7 @@ void relax(PipeSimulation& simulation, std::size_t max_steps, double tolerance) 
          << simulation.relative_out_of_balance() << ")";
 }
 
-TEST(StaticRelaxation, BarPulledAtOneEndStretchesByFLOverEA) {
+void expect_bar_stretches_by_fl_over_ea(const std::string& damping) {
   PipeSimulation simulation(testing::settings_from(R"(
 [fe.pipe]
 length = 1.0
@@ -48,12 +49,19 @@ trailing_end = "axial"
 end_force = 2000.0
 ramp_time = 0.002
 [fe.damping]
-ratio = 1.0
-)"));
-  relax(simulation, 40000, 1e-7);
+)" + damping));
+  relax(simulation, 200000, 1e-7);
   const PipeModel& model = simulation.model();
   const double expected = 2000.0 * 1.0 / (550e6 * model.cross_section_area);
   EXPECT_NEAR(simulation.leading_end_displacement() / expected, 1.0, 0.005);
+}
+
+TEST(StaticRelaxation, BarPulledAtOneEndStretchesByFLOverEA) { expect_bar_stretches_by_fl_over_ea("ratio = 1.0\n"); }
+
+// Cundall's local damping (test_local_damping.cpp) acts on the unbalanced
+// force only, so it relaxes to the same equilibrium.
+TEST(StaticRelaxation, LocalDampingRelaxesToTheSameStretch) {
+  expect_bar_stretches_by_fl_over_ea("ratio = 0.2\nlocal = 0.2\n");
 }
 
 TEST(StaticRelaxation, AxialSurfaceShearGivesLinearAxialForce) {

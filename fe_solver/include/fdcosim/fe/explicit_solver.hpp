@@ -9,6 +9,10 @@
 // This treatment leaves the undamped stability limit dt <= 2 / omega_max
 // (eq. 10) unchanged for any c >= 0.
 //
+// Optionally Cundall's local non-viscous damping acts on top (see
+// set_local_damping): the dynamic-relaxation damping of YADE's grains, which
+// the pipe needs where it rings against them (DESIGN.md, cases/pullout_*).
+//
 // Prescribed degrees of freedom follow a displacement history; the force
 // that holds them (the reaction) is f_int - P there (quasi-static: the face
 // inertia M a is excluded; it is zero at constant pull speed).
@@ -55,6 +59,12 @@ class ExplicitSolver {
   // ---- set-up (before the first step) ----
   /// Mass-proportional damping coefficient c of eq. (9), 1/s.
   void set_damping_coefficient(double c) { damping_ = c; }
+  /// Local non-viscous (Cundall) damping coefficient, 0 <= local < 1: each
+  /// unbalanced nodal force component is scaled by 1 -+ local depending on
+  /// whether it drives or opposes the motion. It vanishes where the pipe moves
+  /// without accelerating, so it damps the vibration of the pipe against the
+  /// grains at any frequency without dragging a steady pull.
+  void set_local_damping(double local);
   /// Time step for the following steps; may change between steps.
   void set_time_step(double dt);
   /// The degrees of freedom follow `displacement(t)` (m, absolute time in s).
@@ -75,6 +85,7 @@ class ExplicitSolver {
   std::size_t step_count() const { return step_count_; }
   double time_step() const { return dt_; }
   double damping_coefficient() const { return damping_; }
+  double local_damping() const { return local_damping_; }
   const std::vector<double>& displacement() const { return displacement_; }
   /// Velocity at the last half step t_n - dt/2.
   const std::vector<double>& velocity() const { return velocity_; }
@@ -108,6 +119,7 @@ class ExplicitSolver {
   };
   std::vector<Prescription> prescriptions_;
   double damping_ = 0.0;
+  double local_damping_ = 0.0;
   double dt_ = 0.0;
   double previous_half_step_ = 0.0;  // dt_{n-1/2}; 0 before the first step
   double time_ = 0.0;

@@ -5,7 +5,7 @@
 // [fe]                       degree, density, finite_strain
 // [fe.pipe]                  geometry and mesh (paper section 3.1)
 // [fe.material]              law = "linear_elastic" | "kondner" and its parameters
-// [fe.damping]               ratio (paper Table 2: 0.2), reference_frequency
+// [fe.damping]               ratio (paper Table 2: 0.2), reference_frequency, local
 // [fe.timestep]              safety, recompute_every
 // [fe.supports]              leading_end, trailing_end, pulled_components
 // [fe.pull]                  speed, target_displacement, start_time
@@ -53,6 +53,7 @@ struct LoadSettings {
 struct DampingSettings {
   double ratio = 0.2;                // paper Table 2
   double reference_frequency = 0.0;  // rad/s; 0: first axial mode of the pipe held at one end
+  double local = 0.0;                // Cundall's local damping coefficient (YADE's 0.2 on the grains)
 };
 
 struct TimeStepSettings {
