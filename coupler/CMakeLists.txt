@@ -22,9 +22,10 @@ add_library(fdcosim_launcher
   src/progress.cpp
   src/commands.cpp
   src/stage_cache.cpp
-  src/stage_pipeline.cpp)
+  src/stage_pipeline.cpp
+  src/case_overrides.cpp)
 target_include_directories(fdcosim_launcher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fdcosim_launcher PUBLIC fdcosim_coupler fdcosim_case)
+target_link_libraries(fdcosim_launcher PUBLIC fdcosim_coupler fdcosim_case PRIVATE PkgConfig::TOMLPP)
 
 # The reports the launcher writes after a run ([report] script) live beside
 # the executables, in share/fdcosim/, with Debian's python3 (which has the

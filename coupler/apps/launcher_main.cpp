@@ -20,8 +20,8 @@ std::atomic<int> signal_received{0};
 extern "C" void on_signal(int number) { signal_received = number; }
 
 const char* usage =
-    "usage: fdcosim run CASE [--out DIR] [--stage-cache DIR] [--fresh]\n"
-    "       fdcosim check CASE\n"
+    "usage: fdcosim run CASE [--set KEY=VALUE ...] [--out DIR] [--stage-cache DIR] [--fresh]\n"
+    "       fdcosim check CASE [--set KEY=VALUE ...]\n"
     "       fdcosim calibrate CASE [options of fdcosim-calibrate]\n"
     "       fdcosim --help | --version\n"
     "\n"
@@ -37,7 +37,15 @@ const char* usage =
     "  --out DIR  output folder (default: the case's [output] dir, results/<name>)\n"
     "  --stage-cache DIR  where the stages of a multi-stage case are saved and reused\n"
     "         (default: $XDG_CACHE_HOME/fdcosim/stages, else ~/.cache/fdcosim/stages)\n"
-    "  --fresh    redo every stage even if a saved one has the same inputs\n";
+    "  --fresh    redo every stage even if a saved one has the same inputs\n"
+    "  --set KEY=VALUE  run (or check) a variant of the case without editing it; repeatable.\n"
+    "         KEY is a dotted path (fe.pull.speed; missing tables are created), VALUE a TOML\n"
+    "         value (0.01, \"kondner\", true, [1.0, 2.0]; a bare word is a string). The case\n"
+    "         with its overrides is checked before anything starts, written as case.toml\n"
+    "         into the output folder (and each stage's folder) and is what the processes\n"
+    "         read; its relative paths still resolve against the original case's folder.\n"
+    "         A stage is redone only if an override changes one of its keyed_on sections.\n"
+    "           fdcosim run cases/pullout_quick --set fe.material.law=kondner --out results/kondner\n";
 
 /// The folder this program was started from: the solvers live beside it.
 std::filesystem::path bin_dir(const char* argv0) {
@@ -87,12 +95,23 @@ int main(int argc, char** argv) {
         options.stage_cache = std::filesystem::absolute(argv[++i]);
       } else if (arg == "--fresh" && command == "run") {
         options.fresh_stages = true;
+      } else if (arg == "--set") {
+        if (i + 1 >= argc) {
+          std::cerr << "fdcosim: --set needs KEY=VALUE, e.g. --set fe.pull.speed=0.01\n";
+          return 2;
+        }
+        try {
+          options.overrides.push_back(fdcosim::launcher::parse_override(argv[++i]));
+        } catch (const std::invalid_argument& error) {
+          std::cerr << "fdcosim: error: " << error.what() << std::endl;
+          return 2;
+        }
       } else {
         std::cerr << "fdcosim: unknown argument " << arg << "\n" << usage;
         return 2;
       }
     }
-    if (command == "check") return fdcosim::launcher::check_case(options.case_path, options.bin_dir);
+    if (command == "check") return fdcosim::launcher::check_case(options);
     struct sigaction action {};
     action.sa_handler = on_signal;
     sigaction(SIGINT, &action, nullptr);

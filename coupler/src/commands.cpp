@@ -2,13 +2,16 @@
 
 #include <poll.h>
 #include <signal.h>
+#include <stdlib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <deque>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <vector>
 
 #include "fdcosim/case/case_reader.hpp"
@@ -56,12 +59,13 @@ struct RunPlan {
 
 class Runner {
  public:
-  Runner(const RunOptions& options, RunPlan plan = {}) : options_(options), plan_(std::move(plan)) {
+  Runner(const RunOptions& options, const ResolvedCase& resolved, RunPlan plan = {})
+      : options_(options), resolved_(resolved), plan_(std::move(plan)) {
     live_ = ::isatty(STDOUT_FILENO);
   }
 
   int run() {
-    const casefile::CaseFile file = casefile::CaseFile::load(options_.case_path);
+    const casefile::CaseFile file = resolved_.read();
     const casefile::Section root = file.root();
     coupler::CaseSettings settings = coupler::read_case_settings(root);
     read_stage_plans(root);  // validated (and marked read) here; run by run_case
@@ -72,8 +76,8 @@ class Runner {
     if (settings.participants.empty()) throw std::runtime_error(file.file().string() + ": case.participants is empty");
     out_ = plan_.out ? *plan_.out : options_.out ? *options_.out : settings.output_dir;
     case_name_ = settings.name;
+    case_arg_ = resolved_.file_for(out_).string();  // with --set: the case as run, written into out_
     std::filesystem::create_directories(out_ / "logs");
-    case_arg_ = file.file().string();
 
     std::vector<std::string> needed;
     if (coupled) needed.push_back("fdcosim-coupler");
@@ -271,6 +275,7 @@ class Runner {
   }
 
   const RunOptions& options_;
+  const ResolvedCase& resolved_;
   RunPlan plan_;
   std::filesystem::path out_;
   std::string case_name_;
@@ -337,12 +342,118 @@ int write_report(const std::string& script, const std::filesystem::path& bin_dir
   return status;
 }
 
+/// A fresh folder under the system's temporary folder, removed with its content.
+class ScratchFolder {
+ public:
+  ScratchFolder() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "fdcosim-check-XXXXXX").string();
+    if (!::mkdtemp(pattern.data())) throw std::runtime_error("cannot make a temporary folder " + pattern);
+    path_ = pattern;
+  }
+  ~ScratchFolder() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// The launcher's own reading of the case, which throws CaseError; with
+/// overrides, an error naming a key one of them set names that override.
+template <class Read>
+auto read_naming_overrides(const std::vector<CaseOverride>& overrides, Read&& read) {
+  try {
+    return read();
+  } catch (const casefile::CaseError& error) {
+    if (auto blamed = blame_override(error.what(), overrides)) throw casefile::CaseError(*blamed);
+    throw;
+  }
+}
+
+/// check_case on a resolved case, writing what it finds to `out`.
+int check_resolved(const ResolvedCase& resolved, const std::filesystem::path& bin_dir, std::ostream& out) {
+  const std::vector<CaseOverride>& overrides = resolved.overrides();
+  const casefile::CaseFile file = resolved.read();
+  const casefile::Section root = file.root();
+  const coupler::CaseSettings settings = read_naming_overrides(overrides, [&] {
+    const coupler::CaseSettings case_settings = coupler::read_case_settings(root);
+    const bool coupled = case_settings.has(Role::fe) && case_settings.has(Role::dem);
+    coupler::read_coupling_settings(root, coupled);
+    return case_settings;
+  });
+  const std::vector<StagePlan> stages = read_naming_overrides(overrides, [&] {
+    const std::vector<StagePlan> plans = read_stage_plans(root);
+    read_report_script(root);
+    coupler::validate_top_level(root);
+    return plans;
+  });
+  // [fe] and [dem] are checked by their solvers; one that does not run would
+  // let an override of its section pass unread.
+  for (const auto& override_ : overrides) {
+    const auto role = protocol::parse_role(override_.key.substr(0, override_.key.find('.')));
+    const bool stage_reads_it = std::any_of(stages.begin(), stages.end(), [&](const StagePlan& stage) {
+      return role && stage.solver == protocol::to_string(*role);
+    });
+    if (role && !settings.has(*role) && !stage_reads_it)
+      throw casefile::CaseError("--set " + override_.argument + ": no " + solver_name(*role) +
+                                " runs in this case (see [case] participants), so [" + protocol::to_string(*role) +
+                                "] is not read");
+  }
+  out << file.file().string() << (overrides.empty() ? "" : " with its --set overrides")
+      << ": [case], [coupling], [output]" << (stages.empty() ? "" : ", [stages]") << " are valid" << std::endl;
+  // The solvers check a file: with overrides, the resolved case written into a scratch folder.
+  std::optional<ScratchFolder> scratch;
+  if (!overrides.empty()) scratch.emplace();
+  const std::filesystem::path case_file = resolved.file_for(scratch ? scratch->path() : std::filesystem::path());
+  int status = 0;
+  std::vector<std::string> blamed;
+  for (Role role : settings.participants) {
+    const std::string name = solver_name(role);
+    const auto program = executable(bin_dir, name);
+    if (!std::filesystem::exists(program)) {
+      out << name << " is not built yet (looked in " << bin_dir.string() << "): [" << protocol::to_string(role)
+          << "] not checked" << std::endl;
+      status = 1;
+      continue;
+    }
+    std::string output;
+    const int exit_status = run_to_end({program.string(), "--check", case_file.string()}, output);
+    out << output;
+    if (!output.empty() && output.back() != '\n') out << "\n";
+    if (exit_status != 0) {
+      out << name << " --check: [" << protocol::to_string(role) << "] is not valid" << std::endl;
+      status = 1;
+      std::istringstream lines(output);
+      for (std::string line; std::getline(lines, line);)
+        if (auto named = blame_override(line, overrides)) blamed.push_back(*named);
+    }
+  }
+  for (const auto& line : blamed) out << "fdcosim: error: " << line << std::endl;
+  return status;
+}
+
 }  // namespace
 
 int run_case(const RunOptions& options) {
   ::signal(SIGPIPE, SIG_IGN);
   const auto begin = Clock::now();
-  const casefile::CaseFile file = casefile::CaseFile::load(options.case_path);
+  const ResolvedCase resolved(options.case_path, options.overrides);
+  if (!options.overrides.empty()) {
+    std::cout << "fdcosim: overrides applied: " << describe_overrides(options.overrides) << std::endl;
+    // The case file was checked by whoever wrote it; an override was not:
+    // check the case with it before anything starts.
+    std::ostringstream check_output;
+    if (check_resolved(resolved, options.bin_dir, check_output) != 0) {
+      std::cerr << check_output.str()
+                << "fdcosim: error: the case with its --set overrides is not valid; nothing was started" << std::endl;
+      return 1;
+    }
+  }
+  const casefile::CaseFile file = resolved.read();
   const std::optional<std::string> report_script = read_report_script(file.root());
   const std::vector<StagePlan> stages = read_stage_plans(file.root());
   RunPlan main_run;
@@ -356,7 +467,7 @@ int run_case(const RunOptions& options) {
       stage_run.stage_solver = plan.solver == "fe" ? Role::fe : Role::dem;
       stage_run.out = folder;
       stage_run.solver_args = earlier;
-      return Runner(options, stage_run).run();
+      return Runner(options, resolved, stage_run).run();
     };
     const PreparedStages prepared =
         prepare_stages(file, stages, cache, executable_of, run_stage, options.fresh_stages, std::cout);
@@ -364,44 +475,18 @@ int run_case(const RunOptions& options) {
     main_run.solver_args = prepared.solver_args;
     if (options.signal_received && options.signal_received->load()) return 130;
   }
-  Runner runner(options, main_run);
+  Runner runner(options, resolved, main_run);
   const int status = runner.run();
   if (status != 0 || !report_script) return status;
   return write_report(*report_script, options.bin_dir, runner.output_dir(), runner.case_name(),
                       std::chrono::duration<double>(Clock::now() - begin).count());
 }
 
-int check_case(const std::filesystem::path& case_path, const std::filesystem::path& bin_dir) {
-  const casefile::CaseFile file = casefile::CaseFile::load(case_path);
-  const casefile::Section root = file.root();
-  const coupler::CaseSettings settings = coupler::read_case_settings(root);
-  const bool coupled = settings.has(Role::fe) && settings.has(Role::dem);
-  coupler::read_coupling_settings(root, coupled);
-  const std::vector<StagePlan> stages = read_stage_plans(root);
-  read_report_script(root);
-  coupler::validate_top_level(root);
-  std::cout << file.file().string() << ": [case], [coupling], [output]" << (stages.empty() ? "" : ", [stages]")
-            << " are valid" << std::endl;
-  int status = 0;
-  for (Role role : settings.participants) {
-    const std::string name = solver_name(role);
-    const auto program = executable(bin_dir, name);
-    if (!std::filesystem::exists(program)) {
-      std::cout << name << " is not built yet (looked in " << bin_dir.string() << "): [" << protocol::to_string(role)
-                << "] not checked" << std::endl;
-      status = 1;
-      continue;
-    }
-    std::string output;
-    const int exit_status = run_to_end({program.string(), "--check", file.file().string()}, output);
-    std::cout << output;
-    if (!output.empty() && output.back() != '\n') std::cout << "\n";
-    if (exit_status != 0) {
-      std::cout << name << " --check: [" << protocol::to_string(role) << "] is not valid" << std::endl;
-      status = 1;
-    }
-  }
-  return status;
+int check_case(const RunOptions& options) {
+  const ResolvedCase resolved(options.case_path, options.overrides);
+  if (!options.overrides.empty())
+    std::cout << "fdcosim: overrides applied: " << describe_overrides(options.overrides) << std::endl;
+  return check_resolved(resolved, options.bin_dir, std::cout);
 }
 
 }  // namespace fdcosim::launcher

@@ -13,6 +13,7 @@ struct CaseFileData {
   std::filesystem::path file;
   std::string display;  // name used in messages
   toml::table table;
+  std::filesystem::path base_dir;  // relative paths of the case resolve against it
   // Dotted keys read so far, by every Section of this file (finish() needs
   // them whichever Section object read them).
   mutable std::mutex mutex;
@@ -294,6 +295,29 @@ void Section::finish() const {
 
 // -------------------------------------------------------------- CaseFile
 
+namespace {
+
+// `[case] base_dir`: the folder the case's relative paths resolve against,
+// when it is not the case file's own folder. The launcher writes it into the
+// case it resolves from --set overrides (written into the output folder), so
+// that `[dem.packing] file = "x.csv"` still means the original case's x.csv.
+// Read here, once, for every reader of the case.
+void read_base_dir(CaseFileData& data) {
+  data.base_dir = data.file.parent_path();
+  const toml::table* case_table = data.table.get_as<toml::table>("case");
+  const toml::node* node = case_table ? case_table->get("base_dir") : nullptr;
+  if (!node) return;
+  data.mark("case.base_dir");
+  const auto* text = node->as_string();
+  if (!text || text->get().empty())
+    throw CaseError(data.display + ": case.base_dir = " + show(*node) +
+                    ": expected a folder name (relative paths of the case resolve against it; relative to the "
+                    "case file's folder)");
+  data.base_dir = (data.file.parent_path() / text->get()).lexically_normal();
+}
+
+}  // namespace
+
 std::filesystem::path case_file_path(const std::filesystem::path& argument) {
   namespace fs = std::filesystem;
   if (fs::is_directory(argument)) {
@@ -320,6 +344,7 @@ CaseFile CaseFile::load(const std::filesystem::path& path) {
     throw CaseError(data->display + ":" + std::to_string(where.line) + ":" + std::to_string(where.column) +
                     ": not valid TOML: " + std::string(error.description()));
   }
+  read_base_dir(*data);
   return CaseFile(std::move(data));
 }
 
@@ -334,6 +359,7 @@ CaseFile CaseFile::parse(std::string_view text, std::string name) {
     throw CaseError(name + ":" + std::to_string(where.line) + ":" + std::to_string(where.column) +
                     ": not valid TOML: " + std::string(error.description()));
   }
+  read_base_dir(*data);
   return CaseFile(std::move(data));
 }
 
@@ -341,7 +367,7 @@ Section CaseFile::root() const { return Section(data_, &data_->table, ""); }
 
 const std::filesystem::path& CaseFile::file() const { return data_->file; }
 
-std::filesystem::path CaseFile::folder() const { return data_->file.parent_path(); }
+std::filesystem::path CaseFile::folder() const { return data_->base_dir; }
 
 std::filesystem::path CaseFile::resolve(const std::string& relative) const {
   const std::filesystem::path p(relative);

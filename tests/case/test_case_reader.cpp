@@ -140,6 +140,29 @@ TEST(CaseReader, LoadsAFolderAndResolvesRelativePaths) {
   fs::remove_all(folder);
 }
 
+// A case written elsewhere (the launcher's resolved case in the output
+// folder) keeps resolving its relative paths against the original case's
+// folder through [case] base_dir, and [case] finish() accepts the key.
+TEST(CaseReader, BaseDirIsWhereRelativePathsResolve) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::temp_directory_path() / "fdcosim_case_reader_base_dir";
+  fs::create_directories(folder / "run");
+  std::ofstream(folder / "run" / "case.toml") << "[case]\nname = \"x\"\nbase_dir = \"/data/cases/x\"\n";
+  auto absolute = CaseFile::load(folder / "run");
+  EXPECT_EQ(absolute.resolve("packing.h5"), fs::path("/data/cases/x/packing.h5"));
+  EXPECT_EQ(absolute.resolve("/abs/p.csv"), fs::path("/abs/p.csv"));
+  const auto case_section = absolute.root().section("case");
+  case_section.text("name", "", {}, "case name");
+  EXPECT_NO_THROW(case_section.finish());
+
+  std::ofstream(folder / "run" / "rel.toml") << "[case]\nbase_dir = \"..\"\n";
+  auto relative = CaseFile::load(folder / "run" / "rel.toml");
+  EXPECT_EQ(relative.resolve("x.csv"), (fs::absolute(folder) / "x.csv").lexically_normal());
+  const std::string message = error_of([&] { CaseFile::parse("[case]\nbase_dir = 3\n", "case.toml"); });
+  EXPECT_NE(message.find("case.base_dir = 3: expected a folder name"), std::string::npos) << message;
+  fs::remove_all(folder);
+}
+
 TEST(CaseReader, CanonicalTextIgnoresFormattingButNotValues) {
   // The stage cache reuses a saved stage only when its inputs are unchanged:
   // comments, spacing and key order must not matter; any value must.

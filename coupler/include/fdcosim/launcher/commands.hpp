@@ -4,6 +4,9 @@
 #include <atomic>
 #include <filesystem>
 #include <optional>
+#include <vector>
+
+#include "fdcosim/launcher/case_overrides.hpp"
 
 namespace fdcosim::launcher {
 
@@ -14,6 +17,7 @@ struct RunOptions {
   const std::atomic<int>* signal_received = nullptr;  ///< set by SIGINT/SIGTERM handlers
   std::optional<std::filesystem::path> stage_cache;  ///< overrides StageCache::default_root()
   bool fresh_stages = false;                          ///< redo every stage, ignoring saved ones
+  std::vector<CaseOverride> overrides;                ///< --set KEY=VALUE, in order (case_overrides.hpp)
 };
 
 /// Starts the coupler and the solvers the case names (a one-participant case
@@ -21,10 +25,15 @@ struct RunOptions {
 /// <out>/logs/), shows the live progress line, forwards a signal to all,
 /// and returns the exit code: 0, or 1 with the failing process's message.
 /// A case with stages (stage_pipeline.hpp) first runs or reuses each stage.
+/// With overrides the case with them is checked first (check_case; nothing
+/// starts if it fails), and each run folder gets it as case.toml, the file
+/// its processes read.
 int run_case(const RunOptions& options);
 
 /// Validates [case], [coupling], [output] and runs each participant's
-/// `--check CASE`. Returns 0 when every section is valid.
-int check_case(const std::filesystem::path& case_path, const std::filesystem::path& bin_dir);
+/// `--check CASE` (with the overrides applied: an error naming a key an
+/// override set is repeated naming the override). Returns 0 when every
+/// section is valid. Uses case_path, bin_dir and overrides.
+int check_case(const RunOptions& options);
 
 }  // namespace fdcosim::launcher

@@ -135,7 +135,9 @@ class CaseFile {
   Section root() const;
   /// The file that was read ("case.toml" of a folder, or the file itself).
   const std::filesystem::path& file() const;
-  /// The folder of the case: relative paths in the case are relative to it.
+  /// The folder relative paths in the case are relative to: the case file's
+  /// folder, or `[case] base_dir` when given (itself relative to the file's
+  /// folder; the launcher sets it in a case resolved from --set overrides).
   std::filesystem::path folder() const;
   /// A path from the case made absolute against the case folder.
   std::filesystem::path resolve(const std::string& relative) const;
