@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Report of a pull-out run: summary.json, report.md and PNG plots with the
-paper's values drawn on the same axes (issue 5, items 1-8).
+paper's values drawn on the same axes (issue 5, items 1-8), and the soil
+around the pipe from the DEM snapshots (Figures 15-16).
 
 usage: tools/pullout_report.py RESULTS_DIR [--case-name NAME] [--wall-time S]
 
@@ -187,6 +188,302 @@ def initial_pressures(points, node_ids, quads, forces):
     return out
 
 
+# ----------------------------------------------------------------- soil
+
+# The soil figures of the paper are at 14 mm of pull (Figures 15 and 16b).
+SOIL_FIGURE_DISPLACEMENT_M = paper.PAPER_PEAK_DISPLACEMENT_M
+# The front of the box drawn large in Figure 15: where most soil moves.
+ZOOM_LENGTH_M = 1.0
+
+
+def load_snapshots(results):
+    """The DEM particle snapshots (dem_solver/include/fdcosim/dem/output.hpp),
+    in the order written, or [] when the run wrote none ([dem.output]
+    snapshots = false). Older runs lack /particles/displacement and
+    /contacts/slots: the displacement is then taken from the first snapshot
+    by particle id, and the contact slots from the ids."""
+    import glob
+    import h5py
+    snapshots = []
+    for path in sorted(glob.glob(os.path.join(results, "snapshots", "particles_*.h5"))):
+        with h5py.File(path, "r") as h5:
+            p, c = h5["particles"], h5["contacts"]
+            attrs = dict(p.attrs)
+            reason = attrs.get("reason", b"")
+            snap = {
+                "file": os.path.relpath(path, results),
+                "time": float(attrs.get("time", float("nan"))),
+                "reason": reason.decode() if isinstance(reason, bytes) else str(reason),
+                "leading_end_displacement": float(attrs.get("leading_end_displacement", float("nan"))),
+                "position": p["position"][()].reshape(-1, 3), "radius": p["radius"][()],
+                "id": p["id"][()].astype(np.int64),
+                "displacement": p["displacement"][()].reshape(-1, 3) if "displacement" in p else None,
+                "normal_force": c["normal_force"][()],
+            }
+            snap["interface"] = h5["interface"]["position"][()].reshape(-1, 3) if "interface" in h5 else None
+            snap["has_network_grid"] = "slots" in c
+            if "slots" in c:
+                snap["slots"] = c["slots"][()].reshape(-1, 2).astype(np.int64)
+            else:
+                slot_of_id = np.empty(snap["id"].max() + 1, dtype=np.int64)
+                slot_of_id[snap["id"]] = np.arange(len(snap["id"]))
+                snap["slots"] = slot_of_id[c["ids"][()].reshape(-1, 2).astype(np.int64)]
+        snapshots.append(snap)
+    if snapshots and snapshots[0]["displacement"] is None:
+        first = snapshots[0]
+        first_position = np.full((first["id"].max() + 1, 3), np.nan)
+        first_position[first["id"]] = first["position"]
+        for snap in snapshots:
+            known = snap["id"] < len(first_position)
+            u = np.full_like(snap["position"], np.nan)
+            u[known] = snap["position"][known] - first_position[snap["id"][known]]
+            snap["displacement"] = u
+    return snapshots
+
+
+def snapshot_at_displacement(snapshots, displacement):
+    """The snapshot whose leading-end displacement is nearest `displacement`;
+    the last one when none records it (older runs)."""
+    labelled = [s for s in snapshots if not math.isnan(s["leading_end_displacement"])]
+    if not labelled:
+        return snapshots[-1]
+    return min(labelled, key=lambda s: abs(s["leading_end_displacement"] - displacement))
+
+
+def snapshot_at_pull_start(snapshots):
+    """The state before the pull (Figure 16a): the pull-start snapshot, else
+    the first with contacts, else None (older runs whose first snapshot was
+    written before the contacts were computed)."""
+    for s in snapshots:
+        if "pull_start" in s["reason"]:
+            return s
+    with_contacts = [s for s in snapshots if len(s["normal_force"]) and s is not snapshots[-1]]
+    return with_contacts[0] if with_contacts else None
+
+
+def pipe_geometry(snap, results, run):
+    """Axis (y, z), outer radius and x extent of the pipe where it is at the
+    snapshot: from the interface vertices the snapshot holds; for older runs
+    the FE mesh (its own frame) placed on the axis of the box, where the
+    pull-out cases put it."""
+    import h5py
+    radius = 0.5 * float(run.get("outside_diameter", paper.PIPE_OUTER_DIAMETER_M))
+    if snap["interface"] is not None:
+        xyz = snap["interface"]
+        return {"y": 0.5 * (xyz[:, 1].max() + xyz[:, 1].min()), "z": 0.5 * (xyz[:, 2].max() + xyz[:, 2].min()),
+                "radius": radius, "x0": xyz[:, 0].min(), "x1": xyz[:, 0].max()}
+    with h5py.File(os.path.join(results, "fe.h5"), "r") as h5:
+        x = h5["mesh"]["points"][()][:, 0]
+    p = snap["position"]
+    return {"y": 0.5 * (p[:, 1].min() + p[:, 1].max()), "z": 0.5 * (p[:, 2].min() + p[:, 2].max()),
+            "radius": radius, "x0": x.min(), "x1": x.max()}
+
+
+def displacement_since(snap, reference):
+    """Displacement of the grains of `snap` since `reference` (both measured
+    from the first snapshot), matched by particle id: the motion the pull
+    caused, without the settling of the hold before it (Figure 15)."""
+    if reference is None or reference is snap:
+        return snap["displacement"]
+    by_id = np.full((max(snap["id"].max(), reference["id"].max()) + 1, 3), np.nan)
+    by_id[reference["id"]] = reference["displacement"]
+    return snap["displacement"] - by_id[snap["id"]]
+
+
+def median_diameter(snapshot):
+    return 2.0 * float(np.median(snapshot["radius"]))
+
+
+def snapshot_title(snap):
+    u = snap["leading_end_displacement"]
+    return ("U_x = %.1f mm" % (u * 1e3) if not math.isnan(u) else "t = %.3f s" % snap["time"])
+
+
+def plot_soil_displacement(snap, u, since, pipe, out):
+    """Figure 15: axial soil displacement in the vertical x-z slab through the
+    pipe axis, |y - y_axis| < 2 d50; the whole box, and its front (the whole
+    of a short box) with arrows of (u_x, u_z), where the paper sees the motion
+    turn upward."""
+    from matplotlib.collections import EllipseCollection
+    d50 = median_diameter(snap)
+    x, r = snap["position"], snap["radius"]
+    slab = (np.abs(x[:, 1] - pipe["y"]) < 2.0 * d50) & np.isfinite(u[:, 0])
+    ux_mm = u[slab, 0] * 1e3
+    limit = max(float(np.percentile(np.abs(ux_mm), 99)), 1e-3)
+    back, front = x[:, 0].min() - d50, x[:, 0].max() + d50
+    x_end = max(front, pipe["x1"]) + d50
+    zoom_length = min(ZOOM_LENGTH_M, x_end - back)
+    ranges = [(x_end - zoom_length, x_end)]
+    if x_end - back > 1.5 * ZOOM_LENGTH_M:
+        ranges.insert(0, (back, x_end))
+    fig, axes = plt.subplots(len(ranges), 1, figsize=(12, 7.5 if len(ranges) == 2 else 6.5), squeeze=False,
+                             gridspec_kw={"height_ratios": [1, 2.2][-len(ranges):]}, layout="constrained")
+    axes = axes[:, 0]
+    for ax, x_range in zip(axes, ranges):
+        circles = EllipseCollection(2 * r[slab], 2 * r[slab], np.zeros(slab.sum()), units="xy",
+                                    offsets=x[slab][:, [0, 2]], transOffset=ax.transData, cmap="coolwarm",
+                                    edgecolors="none")
+        circles.set_array(ux_mm)
+        circles.set_clim(-limit, limit)
+        ax.add_collection(circles)
+        ax.add_patch(plt.Rectangle((pipe["x0"], pipe["z"] - pipe["radius"]), pipe["x1"] - pipe["x0"],
+                                   2 * pipe["radius"], fill=False, ec="k", lw=1.2))
+        ax.set_xlim(*x_range)
+        ax.set_ylim(x[:, 2].min() - d50, x[:, 2].max() + d50)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m), pulled towards +x")
+        ax.set_ylabel("z (m)")
+    zoom = axes[-1]
+    moving = slab & (x[:, 0] > ranges[-1][0]) & (np.linalg.norm(u[:, [0, 2]], axis=1) > 0.1 * limit * 1e-3)
+    if moving.any():
+        zoom.quiver(x[moving, 0], x[moving, 2], u[moving, 0], u[moving, 2], angles="xy", scale_units="xy",
+                    scale=limit * 1e-3 / (0.8 * d50), width=0.002, color="k", alpha=0.7)
+    axes[0].set_title("soil axial displacement at %s since %s\nslab |y - y_axis| < 2 d50 (paper Figure 15)"
+                      % (snapshot_title(snap), since))
+    zoom.set_xlabel("x (m), pulled towards +x; arrows (u_x, u_z), %.1f mm drawn as 0.8 d50" % limit)
+    fig.colorbar(circles, ax=list(axes), label="u_x (mm)", shrink=0.6)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def network_in_slab(snap, axis, lower, upper):
+    """Contacts whose branch centre lies in lower <= coordinate `axis` < upper:
+    the two end points (K x 2 x 3) and the normal forces."""
+    ends = snap["position"][snap["slots"]]
+    centre = ends.mean(axis=1)[:, axis]
+    inside = (centre >= lower) & (centre < upper)
+    return ends[inside], snap["normal_force"][inside]
+
+
+def plot_contact_network(frames, pipe, out):
+    """Figure 16: the contact-force network, lines between particle centres
+    with width proportional to the normal force, in y-z cross-sections (a
+    slab of 3 d50 of x near the front, where most soil moves, and one at
+    mid-length), before the pull and at 14 mm. One width scale for all
+    panels, so that widths compare between them."""
+    from matplotlib.collections import LineCollection
+    d50 = median_diameter(frames[-1][1])
+    front = frames[-1][1]["position"][:, 0].max()
+    middle = 0.5 * (frames[-1][1]["position"][:, 0].min() + front)
+    slabs = [("front, x in [%.2f, %.2f] m" % (front - 4 * d50, front - d50), front - 4 * d50, front - d50),
+             ("mid-length, x in [%.2f, %.2f] m" % (middle - 1.5 * d50, middle + 1.5 * d50),
+              middle - 1.5 * d50, middle + 1.5 * d50)]
+    panels = [[network_in_slab(snap, 0, lo, hi) for _, lo, hi in slabs] for _, snap in frames]
+    largest = max([f.max() for row in panels for _, f in row if len(f)] + [1e-30])
+    fig, axes = plt.subplots(len(frames), len(slabs), figsize=(5.2 * len(slabs), 5.0 * len(frames)),
+                             squeeze=False)
+    for i, (label, snap) in enumerate(frames):
+        for j, (slab_label, _, _) in enumerate(slabs):
+            ax = axes[i][j]
+            ends, force = panels[i][j]
+            ax.add_collection(LineCollection(ends[:, :, 1:], linewidths=0.1 + 3.0 * force / largest, colors="k"))
+            ax.add_patch(plt.Circle((pipe["y"], pipe["z"]), pipe["radius"], fill=False, ec="tab:red", lw=1.5))
+            p = snap["position"]
+            ax.set_xlim(p[:, 1].min() - d50, p[:, 1].max() + d50)
+            ax.set_ylim(p[:, 2].min() - d50, p[:, 2].max() + d50)
+            ax.set_aspect("equal")
+            ax.set_title("%s (%s)\n%s, %d contacts" % (label, snapshot_title(snap), slab_label, len(force)),
+                         fontsize=9)
+            ax.set_xlabel("y (m)")
+            ax.set_ylabel("z (m)")
+    fig.suptitle("contact normal forces, line width ∝ F_N (widest %.0f N), paper Figure 16" % largest)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def soil_summary(start, at_14, u, pipe):
+    """Numbers behind the two figures: the axial soil displacement within
+    2 d50 of the pipe surface over the front and the rear quarter of the pipe
+    (Figure 15: most soil moves near the front, none near the far end), and
+    the mean normal force of the contacts within 2 d50 of the pipe surface in
+    the front quarter before the pull and at 14 mm (Figure 16: they grow in
+    zone A, near the front)."""
+    def near_pipe(points, d50):
+        return np.hypot(points[:, 1] - pipe["y"], points[:, 2] - pipe["z"]) < pipe["radius"] + 2 * d50
+
+    quarter = 0.25 * (pipe["x1"] - pipe["x0"])
+    d50 = median_diameter(at_14)
+    x = at_14["position"]
+    close = near_pipe(x, d50) & np.isfinite(u[:, 0])
+    front = close & (x[:, 0] > pipe["x1"] - quarter)
+    rear = close & (x[:, 0] < pipe["x0"] + quarter)
+    summary = {"snapshot": at_14["file"], "leading_end_displacement_m": at_14["leading_end_displacement"],
+               "mean_axial_displacement_near_pipe_front_quarter_m": float(u[front, 0].mean()) if front.any() else None,
+               "mean_axial_displacement_near_pipe_rear_quarter_m": float(u[rear, 0].mean()) if rear.any() else None}
+
+    def front_contact_force(snap):
+        ends = snap["position"][snap["slots"]]
+        centre = ends.mean(axis=1)
+        zone = near_pipe(centre, d50) & (centre[:, 0] > pipe["x1"] - quarter)
+        return float(snap["normal_force"][zone].mean()) if zone.any() else None
+
+    summary["mean_contact_normal_force_near_pipe_front_quarter_N"] = {
+        "pull_start": front_contact_force(start) if start else None, "at_snapshot": front_contact_force(at_14)}
+    return summary
+
+
+def write_soil_figures(results, run, plots):
+    """Figures 15 and 16 from the DEM snapshots: the report's lines, and the
+    summary's numbers (None when the run wrote no snapshots)."""
+    snapshots = load_snapshots(results)
+    if not snapshots:
+        return ["", "## Soil around the pipe (Figures 15-16)", "",
+                "Not drawn: the run wrote no particle snapshots (`[dem.output] snapshots = false`)."], None
+    at_14 = snapshot_at_displacement(snapshots, SOIL_FIGURE_DISPLACEMENT_M)
+    start = snapshot_at_pull_start(snapshots)
+    pipe = pipe_geometry(at_14, results, run)
+    since = "the pull start" if start else "the first snapshot"
+    u = displacement_since(at_14, start)
+    plot_soil_displacement(at_14, u, since, pipe, os.path.join(plots, "soil_displacement.png"))
+    frames = ([("before the pull", start)] if start else []) + [("pulled", at_14)]
+    plot_contact_network(frames, pipe_geometry(start or at_14, results, run), os.path.join(plots, "contact_network.png"))
+    summary = soil_summary(start, at_14, u, pipe)
+    summary["displacement_since"] = since
+    front, rear = (summary["mean_axial_displacement_near_pipe_front_quarter_m"],
+                   summary["mean_axial_displacement_near_pipe_rear_quarter_m"])
+    lines = ["", "## Soil around the pipe (Figures 15-16)", "",
+             "Soil displacement field at %s (%s; paper Figure 15 at 14 mm): the grains in a vertical slab "
+             "through the pipe axis, coloured by their axial displacement since %s. Look for "
+             "the soil moving with the pipe near the front face of the box and hardly at all near the far "
+             "end, and for the motion turning upward near the front, more above the pipe than below it."
+             % (snapshot_title(at_14), at_14["file"], since), "",
+             "![soil displacement](plots/soil_displacement.png)", ""]
+    if front is not None and rear is not None:
+        lines += ["Mean axial displacement of the grains within 2 d50 of the pipe surface: %.2f mm over the "
+                  "front quarter of the pipe, %.2f mm over the rear quarter." % (front * 1e3, rear * 1e3), ""]
+    forces = summary["mean_contact_normal_force_near_pipe_front_quarter_N"]
+    lines += ["Contact-force network (paper Figure 16, there seen from above): each line joins two touching "
+              "grains, its width proportional to the normal force, in cross-sections near the front and at "
+              "mid-length%s. Look for a homogeneous network around the pipe before the pull and stronger "
+              "chains around the pipe near the front once the dense sand dilates (the paper's zone A)."
+              % (", before the pull and at %s" % snapshot_title(at_14) if start else
+                 " at %s (this run has no snapshot with contacts before the pull)" % snapshot_title(at_14)), "",
+              "![contact network](plots/contact_network.png)", ""]
+    if forces["pull_start"] is not None and forces["at_snapshot"] is not None:
+        lines += ["Mean normal force of the contacts within 2 d50 of the pipe over its front quarter: %.1f N "
+                  "before the pull, %.1f N at %s." % (forces["pull_start"], forces["at_snapshot"],
+                                                       snapshot_title(at_14)), ""]
+    if all(s["has_network_grid"] for s in snapshots):
+        lines += ["ParaView: open `snapshots/particles.xdmf`, a time series; per time a `particles` grid "
+                  "(Glyph it with scale by `radius` and colour it by `displacement`, measured from the first "
+                  "snapshot), a `contacts` grid of lines between touching grains with cell data "
+                  "`normal_force` and `shear_force_magnitude` (a Tube filter scaled by `normal_force` draws "
+                  "Figure 16) and an `interface` grid, the pipe surface. Snapshots:", ""]
+    else:
+        lines += ["ParaView: open `snapshots/particles.xdmf` (particles only: this run's snapshots predate "
+                  "the contact and interface grids). Snapshots:", ""]
+    lines += ["- `%s`: t = %.4f s, %s%s, %d contacts" % (
+        s["file"], s["time"], s["reason"] or "no reason recorded",
+        "" if math.isnan(s["leading_end_displacement"]) else ", leading end %.2f mm" % (s["leading_end_displacement"] * 1e3),
+        len(s["normal_force"])) for s in snapshots]
+    summary["snapshots"] = [{"file": s["file"], "time_s": s["time"], "reason": s["reason"],
+                             "leading_end_displacement_m": None if math.isnan(s["leading_end_displacement"])
+                             else s["leading_end_displacement"], "n_contacts": int(len(s["normal_force"]))}
+                            for s in snapshots]
+    return lines, summary
+
+
 # ----------------------------------------------------------------- report
 
 def profile_near(profiles, displacement):
@@ -230,6 +527,9 @@ def write_report(results, case_name, wall_time):
         front_mid = {"at_leading_displacement_m": last["leading_displacement"], "front_strain": front,
                      "mid_strain": mid, "ratio": front / mid if mid else float("nan")}
         summary["front_to_mid_strain"] = front_mid
+    soil_lines, soil = write_soil_figures(results, run, plots)
+    if soil:
+        summary["soil"] = soil
     with open(os.path.join(results, "summary.json"), "w") as fh:
         json.dump(summary, fh, indent=2)
 
@@ -269,6 +569,7 @@ def write_report(results, case_name, wall_time):
     if profiles:
         lines += ["", "## Along the pipe (Figures 11-13)", "", "![profiles](plots/profiles.png)",
                   "![transverse](plots/transverse.png)"]
+    lines += soil_lines
     with open(os.path.join(results, "report.md"), "w") as fh:
         fh.write("\n".join(lines) + "\n")
     return summary

@@ -7,6 +7,7 @@
 #include "fdcosim/dem/output.hpp"
 #include "fdcosim/dem/particle_io.hpp"
 #include "fdcosim/dem/scenes.hpp"
+#include "fdcosim/dem/snapshot_schedule.hpp"
 #include "fdcosim/dem/state_io.hpp"
 #include "fdcosim/dem/triaxial_case.hpp"
 #include "fdcosim/protocol/participant_link.hpp"
@@ -96,8 +97,13 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     soil.set_timestep(link.dt());
     const std::filesystem::path results = start.output_dir.empty() ? out : std::filesystem::path(start.output_dir);
     std::filesystem::create_directories(results);
+    // Snapshots for the soil displacement field and the contact network of
+    // paper Figures 15-16: after the first step, at the pull start, at each
+    // [dem.output] snapshots_at leading-end displacement, and at the end.
     SnapshotWriter snapshots(results / "snapshots");
-    if (settings.snapshots) snapshots.write(soil.simulation());
+    SnapshotSchedule snapshot_schedule(settings.snapshots_at);
+    const LeadingEnd leading_end(start.vertex_coordinates);
+    double leading_end_displacement = 0.0;
     TimeSeries series(results / "dem_interface.csv", results / "dem_interface.h5",
                       {"time", "force_x", "force_y", "force_z", "n_contacts", "top_stress", "tunnelled"});
     const auto record_every = std::max<std::uint64_t>(1, std::uint64_t(settings.record_interval / link.dt()));
@@ -112,6 +118,11 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
       const std::vector<double>& forces = soil.step(p.positions.data(), p.velocities.data());
       link.send_forces(n, t, forces);
       t += link.dt();
+      leading_end_displacement = leading_end.displacement(p.positions.data());
+      if (const std::string reason = snapshot_schedule.after_step(leading_end_displacement);
+          settings.snapshots && !reason.empty()) {
+        snapshots.write(soil.simulation(), {reason, leading_end_displacement}, &soil.interface());
+      }
       if (n % record_every == 0 || n + 1 == link.n_steps()) {
         const Vec3 f = soil.interface().total_force();
         series.record({t, f.x(), f.y(), f.z(), double(soil.interface().n_contacts()), soil.box().top_stress(),
@@ -120,7 +131,9 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     }
     link.send_done(link.n_steps(), t);
     series.close();
-    if (settings.snapshots) snapshots.write(soil.simulation());
+    if (settings.snapshots) {
+      snapshots.write(soil.simulation(), {"end", leading_end_displacement}, &soil.interface());
+    }
     save_state(soil.simulation(), results / "dem_state.h5");
     return 0;
   } catch (const protocol::PeerStopped& stopped) {

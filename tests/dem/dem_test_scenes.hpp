@@ -7,14 +7,35 @@
 #include <fdcosim/dem/planar_wall.hpp>
 #include <fdcosim/dem/simulation.hpp>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <random>
+#include <sstream>
+#include <string>
 
 namespace fdcosim::dem::testing {
 
 inline constexpr double kPi = 3.14159265358979323846;
 inline double degrees(double d) { return d * kPi / 180.0; }
+
+/// An empty path in the temporary folder, unique to this process and `name`
+/// (removed if a previous run left it).
+inline std::filesystem::path fresh_temp_dir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() / ("fdcosim_test_" + std::to_string(::getpid()) + "_" + name);
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+inline std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 /// Soil (material 0) and wall (material 1) with the paper's Table 2 values.
 inline MaterialTable soil_and_wall(const PairProperties& soil_soil, const PairProperties& soil_wall) {

@@ -3,30 +3,18 @@
 // HDF5 stores binary doubles), the XDMF lists every frame with its time and
 // points at datasets that exist, and a time series keeps every row in its
 // CSV as it goes and in HDF5 at close.
+#include "dem_test_scenes.hpp"
 #include "fdcosim/dem/hdf5_file.hpp"
 #include "fdcosim/dem/output.hpp"
 
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
 
 namespace fdcosim::dem {
 namespace {
 
-std::filesystem::path temp_dir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() /
-             ("fdcosim_test_output_" + std::to_string(::getpid()) + "_" + name);
-  std::filesystem::remove_all(dir);
-  return dir;
-}
-
-std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::fresh_temp_dir;
+using testing::read_text;
 
 TEST(IoOutput, SnapshotsHoldParticlesAndContactsAndXdmfListsThem) {
   MaterialTable materials;
@@ -39,7 +27,7 @@ TEST(IoOutput, SnapshotsHoldParticlesAndContactsAndXdmfListsThem) {
   settings.threads = 1;
   settings.integrator.gravity = Vec3::Zero();
   Simulation simulation(std::move(particles), std::move(materials), settings);
-  const auto dir = temp_dir("snap");
+  const auto dir = fresh_temp_dir("output_snap");
   SnapshotWriter writer(dir);
   simulation.step();
   writer.write(simulation);
@@ -66,7 +54,7 @@ TEST(IoOutput, SnapshotsHoldParticlesAndContactsAndXdmfListsThem) {
 }
 
 TEST(IoOutput, TimeSeriesKeepsRowsInCsvAndHdf5) {
-  const auto dir = temp_dir("series");
+  const auto dir = fresh_temp_dir("output_series");
   std::filesystem::create_directories(dir);
   {
     TimeSeries series(dir / "s.csv", dir / "s.h5", {"time", "force"});

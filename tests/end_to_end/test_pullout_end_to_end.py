@@ -18,6 +18,11 @@ coupler, the FE and the DEM process, checked against physical invariants:
 4. The run is repeatable: a second run (reusing the cached packing stage, and
    saying so) gives bitwise the same pull-force series at the same thread
    count.
+5. The soil snapshots of paper Figures 15-16 exist: one when the pull starts
+   and one at the listed leading-end displacement (reached within one step
+   of the pull), each holding contacts whose Polyline connectivity joins
+   touching spheres; the XDMF is well-formed XML and gives those frames a
+   contacts grid; the report script draws both soil figures from them.
 
 usage: test_pullout_end_to_end.py BIN_DIR CASE_TOML WORK_DIR
 """
@@ -55,6 +60,50 @@ def read_dem_series(out):
     with open(os.path.join(out, "dem_interface.csv")) as fh:
         rows = [r for r in csv.DictReader(fh)]
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+SNAPSHOT_AT = 0.002  # m, [dem.output] snapshots_at of pullout_tiny.toml
+
+
+def check_snapshots(out, pull_speed, t_fe):
+    import glob
+    import xml.etree.ElementTree as ElementTree
+    snapshots = {}
+    for path in sorted(glob.glob(os.path.join(out, "snapshots", "particles_*.h5"))):
+        with h5py.File(path, "r") as h5:
+            reason = h5["particles"].attrs.get("reason", b"")
+            reason = reason.decode() if isinstance(reason, bytes) else str(reason)
+            position = h5["particles/position"][()]
+            radius = h5["particles/radius"][()]
+            slots = h5["contacts/slots"][()].astype(int)
+            overlap = h5["contacts/overlap"][()]
+            gap = np.linalg.norm(position[slots[:, 0]] - position[slots[:, 1]], axis=1) - \
+                (radius[slots[:, 0]] + radius[slots[:, 1]] - overlap)
+            snapshots[reason] = {"n_contacts": len(overlap), "worst_gap": np.abs(gap).max() if len(gap) else 0.0,
+                                 "leading": float(h5["particles"].attrs.get("leading_end_displacement", np.nan))}
+    print("info snapshots: %s" % ", ".join("%s (%d contacts)" % (r, s["n_contacts"]) for r, s in snapshots.items()))
+    for wanted in ("first_step", "pull_start", "displacement %g m" % SNAPSHOT_AT, "end"):
+        found = [s for r, s in snapshots.items() if wanted in r]
+        check(len(found) == 1 and found[0]["n_contacts"] > 0, "a snapshot '%s' with contacts" % wanted)
+        if found:
+            check(found[0]["worst_gap"] <= 1e-12, "its Polyline joins touching spheres: distance = r1 + r2 - "
+                  "overlap (worst difference %.1g m)" % found[0]["worst_gap"])
+    at = [s for r, s in snapshots.items() if "displacement" in r]
+    step = pull_speed * np.diff(t_fe).max()
+    if at:
+        check(SNAPSHOT_AT <= at[0]["leading"] <= SNAPSHOT_AT + step,
+              "the %g m snapshot is taken at a leading-end displacement of %.5f m" % (SNAPSHOT_AT, at[0]["leading"]))
+    xdmf = ElementTree.parse(os.path.join(out, "snapshots", "particles.xdmf"))
+    contact_grids = [g for g in xdmf.iter("Grid") if g.get("Name") == "contacts"]
+    check(len(contact_grids) == len(snapshots), "the XDMF parses and has a contacts grid for each of the %d frames"
+          % len(snapshots))
+    report = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "pullout_report.py")
+    result = subprocess.run([sys.executable, report, out], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, timeout=300)
+    print(result.stdout[-2000:])
+    check(result.returncode == 0 and all(os.path.exists(os.path.join(out, "plots", name))
+                                         for name in ("soil_displacement.png", "contact_network.png")),
+          "the report draws the soil displacement field and the contact network")
 
 
 def main():
@@ -126,6 +175,9 @@ def main():
     with h5py.File(os.path.join(second, "fe.h5"), "r") as h5:
         pull2 = h5["series/pull_force"][()]
     check(pull2.shape == pull.shape and np.array_equal(pull2, pull), "the rerun gives the same pull-force series")
+
+    # 5. the snapshots of Figures 15-16, and the report's figures from them.
+    check_snapshots(first, speed, t_fe)
 
     print("%d passed, %d failed" % (len(passes), len(failures)))
     sys.exit(1 if failures else 0)

@@ -19,7 +19,7 @@
 // servo_gain, servo_max_speed; [dem.pipe] radius, centre, n_around, n_along;
 // [dem.packing] file, porosity, loose_porosity, seed and the stage
 // settings; [dem.pull] speed, displacement; [dem.output] record_interval,
-// snapshots. cases/deposition/README.md and cases/rigid_pipe/README.md list
+// snapshots, snapshots_at. cases/deposition/README.md and cases/rigid_pipe/README.md list
 // every key with its default and source.
 #pragma once
 
@@ -32,6 +32,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace fdcosim::dem {
 
@@ -69,6 +70,10 @@ struct SceneSettings {
   double pull_displacement = 0.005; ///< m
   double record_interval = 1e-3;    ///< s between two rows of the series
   bool snapshots = true;
+  /// Leading-end displacements (m) at which the coupled pull-out writes a
+  /// snapshot besides first step, pull start and end (snapshot_schedule.hpp):
+  /// 14 mm, the state of the paper's Figures 15 and 16b.
+  std::vector<double> snapshots_at{0.014};
 
   /// The pipe as a region (axis along x through the whole box and a margin
   /// beyond each end, so that a pulled pipe still spans the box).
