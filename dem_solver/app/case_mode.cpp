@@ -105,7 +105,8 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     const LeadingEnd leading_end(start.vertex_coordinates);
     double leading_end_displacement = 0.0;
     TimeSeries series(results / "dem_interface.csv", results / "dem_interface.h5",
-                      {"time", "force_x", "force_y", "force_z", "n_contacts", "top_stress", "tunnelled"});
+                      {"time", "force_x", "force_y", "force_z", "n_contacts", "normal_force_sum", "top_stress",
+                       "tunnelled", "leading_end_displacement"});
     const auto record_every = std::max<std::uint64_t>(1, std::uint64_t(settings.record_interval / link.dt()));
     double t = 0.0;
     for (std::uint64_t n = 0; n < link.n_steps(); ++n) {
@@ -125,8 +126,12 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
       }
       if (n % record_every == 0 || n + 1 == link.n_steps()) {
         const Vec3 f = soil.interface().total_force();
-        series.record({t, f.x(), f.y(), f.z(), double(soil.interface().n_contacts()), soil.box().top_stress(),
-                       double(soil.interface().n_tunnelled())});
+        // The sum of the contact normal forces on the pipe: |force_x| / normal_force_sum is
+        // the friction coefficient the interface mobilises (tan 40 deg = 0.84 at full slip).
+        double normal_sum = 0.0;
+        for (const SurfaceContact& c : soil.interface().contacts()) normal_sum += c.normal_force;
+        series.record({t, f.x(), f.y(), f.z(), double(soil.interface().n_contacts()), normal_sum,
+                       soil.box().top_stress(), double(soil.interface().n_tunnelled()), leading_end_displacement});
       }
     }
     link.send_done(link.n_steps(), t);
