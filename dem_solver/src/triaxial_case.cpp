@@ -64,6 +64,12 @@ void read_test(const cf::Section& t, TriaxialSettings& s) {
                                   "compaction stops once the porosity is within this of the target");
   s.friction_reduction = t.number("friction_reduction", s.friction_reduction, cf::between(0.05, 0.99),
                                   "factor on the micro friction per compaction round");
+  s.compaction_friction_deg =
+      t.number("compaction_friction", s.compaction_friction_deg, cf::between(0.0, 89.0),
+               "micro friction of the first compaction round, degrees (0: the soil's friction_angle)");
+  s.compaction_rolling = t.boolean("compaction_rolling", s.compaction_rolling,
+                                   "rolling resistance on while compacting (a looser start: the target is "
+                                   "approached from above)");
   s.rest_unbalanced_force = t.number("rest_unbalanced_force", s.rest_unbalanced_force, cf::positive(),
                                      "at rest: unbalanced force ratio below this");
   s.consolidation_tolerance = t.number("consolidation_tolerance", s.consolidation_tolerance, cf::positive(),
@@ -78,6 +84,9 @@ void read_test(const cf::Section& t, TriaxialSettings& s) {
                           "fraction of the Newton step of the servo law per step");
   s.servo_integral_time = t.number("servo_integral_time", s.servo_integral_time, cf::non_negative(),
                                    "integral time of the servo, s (0: proportional only)");
+  s.servo_follow_boundary = t.boolean("servo_follow_boundary", s.servo_follow_boundary,
+                                      "servo walls also move at the mean normal speed of the particles "
+                                      "touching them (holds sigma_3 through slip events)");
   s.servo_speed_factor = t.number("servo_speed_factor", s.servo_speed_factor, cf::positive(),
                                   "servo wall speed cap / axial platen speed");
   s.preparation_strain_rate = t.number("preparation_strain_rate", s.preparation_strain_rate, cf::positive(),

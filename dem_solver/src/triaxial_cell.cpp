@@ -65,8 +65,22 @@ Vec3 TriaxialCell::axis_wall_stresses() const {
 
 std::size_t TriaxialCell::n_wall_contacts(int face) const { return wall(face).n_contacts(); }
 
+double TriaxialCell::boundary_speed(int face) const {
+  const ParticleStore& particles = simulation_.particles();
+  const PlanarWall& w = wall(face);
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (const std::uint32_t slot : w.candidates()) {
+    if (slot >= particles.size()) continue;
+    if ((particles.position[slot] - w.point()).dot(w.normal()) >= particles.radius[slot]) continue;
+    sum += particles.velocity[slot].dot(w.normal());
+    ++n;
+  }
+  return n > 0 ? sum / static_cast<double>(n) : 0.0;
+}
+
 void TriaxialCell::servo(int face, const StressServoSettings& settings, double mean_particle_stiffness,
-                         double integral_time) {
+                         double integral_time, bool follow_boundary) {
   const double dt = simulation_.timestep();
   const double contact_stiffness = static_cast<double>(wall(face).n_contacts()) * mean_particle_stiffness;
   const double proportional =
@@ -76,7 +90,8 @@ void TriaxialCell::servo(int face, const StressServoSettings& settings, double m
   // nothing to learn from it.
   if (integral_time > 0.0 && wall(face).n_contacts() > 0)
     integral = std::clamp(integral + proportional * dt / integral_time, -settings.max_speed, settings.max_speed);
-  const double speed = std::clamp(proportional + integral, -settings.max_speed, settings.max_speed);
+  const double follow = follow_boundary ? boundary_speed(face) : 0.0;
+  const double speed = std::clamp(follow + proportional + integral, -settings.max_speed, settings.max_speed);
   wall(face).set_velocity(speed * inward_normal(face));
 }
 

@@ -91,6 +91,7 @@ std::string triaxial_summary_json(const TriaxialResult& r, const TriaxialSetting
   field("interior_porosity_before_shear", number(r.initial_inner_porosity));
   field("porosity_wall_margin_d50", number(s.porosity_wall_margin));
   field("compaction_friction_deg", number(r.compaction_friction_deg));
+  field("compaction_rounds", std::to_string(r.compaction_rounds));
   field("confining_stress_Pa", number(s.confining_stress));
   field("axial_strain_rate_per_s", number(s.axial_strain_rate));
   field("final_axial_strain", number(r.shear.empty() ? 0.0 : r.shear.back().axial_strain));

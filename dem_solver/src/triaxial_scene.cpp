@@ -264,7 +264,8 @@ class TriaxialRun {
     int n_good_checks = 0;
     const std::int64_t end = steps + budget;
     while (steps < end) {
-      for (int face = 0; face < TriaxialCell::n_faces; ++face) cell_->servo(face, servo, mean_wall_stiffness_, s_.servo_integral_time);
+      for (int face = 0; face < TriaxialCell::n_faces; ++face)
+        cell_->servo(face, servo, mean_wall_stiffness_, s_.servo_integral_time, s_.servo_follow_boundary);
       simulation_->step();
       if (++steps % check_every != 0) continue;
       const bool good = max_wall_error() < s_.consolidation_tolerance &&
@@ -289,21 +290,56 @@ class TriaxialRun {
   /// Stage 3: compaction to the target porosity by lowering the micro
   /// friction (YADE's triaxial procedure): the walls hold the confining
   /// stress; a sample at rest looser than the target is given a lower
-  /// friction and rearranges into a denser state.
+  /// friction and rearranges into a denser state. The first round is at
+  /// `compaction_friction` with the rolling resistance on if
+  /// `compaction_rolling` (a looser start than the test's sliding friction
+  /// alone), so that the sample approaches the target from above and the
+  /// criterion binds for every sample size: a first round that already lands
+  /// below the target leaves the porosity to the sample, not to the criterion.
+  /// Porosity only ever decreases, so each next friction is the secant
+  /// estimate (in ln μ) of the friction that lands at `target + tolerance / 2` (a
+  /// little above the target, so that the scatter of the estimate seldom
+  /// overshoots below `target − tolerance`). The slope steepens as μ falls
+  /// (the secant of the last two rounds underestimates the next step's
+  /// densification by up to 60 %), so a round plans half the remaining
+  /// densification, but not less than one tolerance, and the friction moves
+  /// by a factor within [friction_reduction², 0.98].
   void compact() {
     const auto start = Clock::now();
-    double friction = s_.soil.friction_angle_deg;
+    double friction = s_.compaction_friction_deg > 0.0 ? s_.compaction_friction_deg : s_.soil.friction_angle_deg;
+    const double aim = s_.porosity + 0.5 * s_.porosity_tolerance;
     std::int64_t steps = 0;
+    double previous_friction = 0.0, previous_porosity = 0.0;
+    int round = 0;
+    double n_inner = 0.0;
     while (true) {
-      simulation_->materials().set_pair(soil_, soil_, soil_pair(s_.soil, friction, false));
+      simulation_->materials().set_pair(soil_, soil_, soil_pair(s_.soil, friction, s_.compaction_rolling));
       if (!servo_to_rest(steps, s_.max_consolidation_steps)) fail_consolidation("compaction", steps);
-      const double n_inner = inner_porosity();
+      n_inner = inner_porosity();
+      ++round;
       say(format("triaxial: compaction at micro friction %.2f deg: porosity %.4f (interior %.4f)", friction,
                  porosity(), n_inner));
       if (n_inner <= s_.porosity + s_.porosity_tolerance || friction < 0.01) break;
-      friction *= s_.friction_reduction;
+      double next = friction * s_.friction_reduction;
+      if (round > 1 && previous_porosity - n_inner > 1e-4) {
+        // dn/d(ln μ) from the last two rounds (n falls with μ; nearer linear
+        // in ln μ than in μ, which steepens at low friction)
+        const double slope = (previous_porosity - n_inner) / std::log(previous_friction / friction);
+        const double excess = n_inner - aim;
+        const double planned = std::min(excess, std::max(0.5 * excess, s_.porosity_tolerance));
+        next = friction * std::exp(-planned / slope);
+      }
+      next = std::clamp(next, friction * s_.friction_reduction * s_.friction_reduction, 0.98 * friction);
+      previous_friction = friction;
+      previous_porosity = n_inner;
+      friction = next;
     }
     result_.compaction_friction_deg = friction;
+    result_.compaction_rounds = round;
+    if (n_inner < s_.porosity - s_.porosity_tolerance)
+      say(format("triaxial: warning: compaction landed at interior porosity %.4f, below the target %.3f - %.3f",
+                 n_inner, s_.porosity, s_.porosity_tolerance) +
+          (round == 1 ? " in its first round (start looser: raise compaction_friction)" : ""));
     finish_stage("compaction", steps, start);
   }
 
@@ -337,7 +373,7 @@ class TriaxialRun {
       cell_->drive(TriaxialCell::z_min, speed);
       cell_->drive(TriaxialCell::z_max, speed);
       for (int face = TriaxialCell::x_min; face <= TriaxialCell::y_max; ++face)
-        cell_->servo(face, servo, mean_wall_stiffness_, s_.servo_integral_time);
+        cell_->servo(face, servo, mean_wall_stiffness_, s_.servo_integral_time, s_.servo_follow_boundary);
       simulation_->step();
       ++steps;
       axial_strain = 1.0 - cell_->dimensions().z() / height0;

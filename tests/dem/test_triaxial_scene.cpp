@@ -44,12 +44,31 @@ TEST(TriaxialScene, ReachesTheIsotropicStateWithinTwoPercent) {
   EXPECT_LT(consolidated.unbalanced_force, 0.02);
 }
 
+TEST(TriaxialScene, CompactionApproachesTheTargetPorosityFromAbove) {
+  // The first compaction round (rolling resistance on, the test's friction)
+  // leaves the sample looser than the target, so the friction had to be
+  // lowered at least once: the porosity is set by the criterion, not by the
+  // sample. It lands within the tolerance of the target (porosity only falls,
+  // so it can land below, but by less than one tolerance with steps planned
+  // on the secant, triaxial_scene.cpp).
+  const TriaxialResult& r = tiny_result();
+  EXPECT_GT(r.compaction_rounds, 1);
+  EXPECT_LT(r.compaction_friction_deg, tiny_sample().soil.friction_angle_deg);
+  EXPECT_NEAR(r.initial_porosity, tiny_sample().porosity, tiny_sample().porosity_tolerance);
+}
+
 TEST(TriaxialScene, HoldsTheLateralStressWithinTwoPercentDuringCompression) {
   // σ3 (the mean of the four lateral walls, what a cell pressure is) stays
-  // within 2 % of 25 kPa while σ1 rises several-fold, after the first 0.1 %
-  // of strain in which the servo's integral term learns the lateral speed.
+  // within 2 % of 25 kPa (the issue's criterion), at every recorded sample,
+  // not a window mean, while σ1 rises several-fold, after the first 0.1 % of
+  // strain (the platens' start). The walls follow the sample's boundary
+  // (servo_follow_boundary), so a slip event does not open a gap the servo
+  // has to close; each single lateral wall, which carries a fluctuating share
+  // of the load on a 5-d50 face, within 5 % (1.5 % measured on 3000
+  // particles over 15 % of strain).
   const TriaxialResult& r = tiny_result();
   EXPECT_LT(r.lateral_stress_error, 0.02);
+  EXPECT_LT(r.lateral_wall_error, 0.05);
   EXPECT_GT(r.properties.peak_deviator_stress, 2 * 25e3);  // the sample was really loaded
   EXPECT_GE(r.shear.back().axial_strain, 0.01);
 }
@@ -90,6 +109,9 @@ friction_angle = 30.0
 [dem.triaxial]
 particles = 500
 confining_stress = 50e3
+compaction_friction = 50.0
+compaction_rolling = false
+servo_follow_boundary = false
 )", "case.toml");
   const TriaxialSettings s = read_triaxial_settings(file.root().section("dem"));
   EXPECT_EQ(s.soil.particle_modulus, 3e8);
@@ -97,6 +119,9 @@ confining_stress = 50e3
   EXPECT_EQ(s.soil.rolling_coefficient, 0.15);  // Table 2 default
   EXPECT_EQ(s.n_particles, 500);
   EXPECT_EQ(s.confining_stress, 50e3);
+  EXPECT_EQ(s.compaction_friction_deg, 50.0);
+  EXPECT_FALSE(s.compaction_rolling);
+  EXPECT_FALSE(s.servo_follow_boundary);
   const auto misspelt = casefile::CaseFile::parse("[dem]\nscene = \"triaxial\"\n[dem.triaxial]\nconfinig_stress = 1.0\n",
                                                   "case.toml");
   EXPECT_THROW(read_triaxial_settings(misspelt.root().section("dem")), casefile::CaseError);

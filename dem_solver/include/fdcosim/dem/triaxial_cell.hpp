@@ -19,6 +19,15 @@
 // for a lateral wall following a dilating sample at 0.5 %/ms. The integral
 // term learns that speed, v_i ← v_i + v_p dt/τ, with τ well above the wave
 // transit time of the sample, and removes the steady error.
+//
+// Optionally (follow_boundary) the wall also moves with the sample's
+// boundary: the mean normal speed of the particles touching it is added to
+// the servo speed. The overlaps of the wall's contacts then change only by
+// the servo's own term, as if the contacts were rigidly backed, so the
+// Newton step is exact and the wall keeps up with a sudden change of the
+// sample's lateral speed (a slip event, where the integral term alone lags by
+// its integral time and σ3 misses by 3–6 %). This is what a cell's fluid
+// does: the pressure on the membrane does not depend on how fast it moves.
 #pragma once
 
 #include "fdcosim/dem/planar_wall.hpp"
@@ -60,8 +69,13 @@ class TriaxialCell {
   /// Sets the face's speed for the next step from the servo law driving its
   /// stress to `settings.target_stress` (positive speed: into the sample),
   /// with integral time `integral_time` (s; 0: proportional only).
+  /// With `follow_boundary`, adds the boundary speed (see above).
   void servo(int face, const StressServoSettings& settings, double mean_particle_stiffness,
-             double integral_time);
+             double integral_time, bool follow_boundary = false);
+  /// Mean speed along the face's inward normal of the particles touching it
+  /// (m/s; 0 without contacts): how fast the sample's boundary moves away
+  /// from the wall.
+  double boundary_speed(int face) const;
   /// Moves the face into the sample at `speed` (m/s; negative: outwards) and
   /// clears its servo's integral term.
   void drive(int face, double speed);

@@ -72,7 +72,13 @@ struct TriaxialSettings {
   double initial_size_fraction = 0.6;     // cloud radii / final radii
   std::int64_t expansion_steps = 10000;
   double porosity_tolerance = 0.005;      // compaction stops within this of the target
-  double friction_reduction = 0.8;        // factor on μ per compaction round
+  double friction_reduction = 0.8;        // factor on μ per compaction round (first step; later ones: secant)
+  /// Micro friction of the first compaction round, degrees (0: the soil's),
+  /// and whether the rolling resistance is on while compacting: a start
+  /// looser than the target, so that compaction approaches it from above
+  /// and the porosity criterion binds for every sample size.
+  double compaction_friction_deg = 0.0;
+  bool compaction_rolling = true;
   double rest_unbalanced_force = 0.01;    // "at rest": unbalanced force ratio below this
   double consolidation_tolerance = 0.01;  // every wall within this relative error
   std::int64_t max_consolidation_steps = 400000;
@@ -84,6 +90,9 @@ struct TriaxialSettings {
   /// transits of a 0.1 m sample (≈ 1 ms), short against the time over which
   /// the lateral speed changes (0.5 % strain: 10 ms at 0.5 /s).
   double servo_integral_time = 3e-3;
+  /// The servo walls move with the sample's boundary (triaxial_cell.hpp):
+  /// σ3 held through slip events.
+  bool servo_follow_boundary = true;
   /// Servo wall speed cap, as a multiple of the platen speed: of the shear
   /// during the shear, of a shear at `preparation_strain_rate` during the
   /// preparation (so that the sample does not depend on the shear's rate).
@@ -129,6 +138,7 @@ struct TriaxialResult {
   double isotropic_error = 0.0;
   /// The micro friction at which compaction reached the target porosity, degrees.
   double compaction_friction_deg = 0.0;
+  int compaction_rounds = 0;
   /// Porosity of the whole cell and of its interior (porosity_wall_margin)
   /// at the start of the shear.
   double initial_porosity = 0.0;
