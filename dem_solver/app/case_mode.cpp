@@ -104,9 +104,10 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     SnapshotSchedule snapshot_schedule(settings.snapshots_at);
     const LeadingEnd leading_end(start.vertex_coordinates);
     double leading_end_displacement = 0.0;
+    bool sides_held = false;
     TimeSeries series(results / "dem_interface.csv", results / "dem_interface.h5",
                       {"time", "force_x", "force_y", "force_z", "n_contacts", "normal_force_sum", "top_stress",
-                       "tunnelled", "leading_end_displacement"});
+                       "side_stress_y_min", "side_stress_y_max", "tunnelled", "leading_end_displacement"});
     const auto record_every = std::max<std::uint64_t>(1, std::uint64_t(settings.record_interval / link.dt()));
     double t = 0.0;
     for (std::uint64_t n = 0; n < link.n_steps(); ++n) {
@@ -120,6 +121,13 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
       link.send_forces(n, t, forces);
       t += link.dt();
       leading_end_displacement = leading_end.displacement(p.positions.data());
+      if (settings.stress_controlled_sides && !sides_held &&
+          leading_end_displacement > SnapshotSchedule::kPullStartThreshold) {
+        const std::array<double, 2> held = soil.box().hold_side_stresses();
+        sides_held = true;
+        std::cout << "pull started at t = " << t << " s: side walls now hold " << held[0] << " Pa (y-) and "
+                  << held[1] << " Pa (y+)" << std::endl;
+      }
       if (const std::string reason = snapshot_schedule.after_step(leading_end_displacement);
           settings.snapshots && !reason.empty()) {
         snapshots.write(soil.simulation(), {reason, leading_end_displacement}, &soil.interface());
@@ -130,8 +138,10 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
         // the friction coefficient the interface mobilises (tan 40 deg = 0.84 at full slip).
         double normal_sum = 0.0;
         for (const SurfaceContact& c : soil.interface().contacts()) normal_sum += c.normal_force;
+        const std::array<double, 2> sides = soil.box().side_stresses();
         series.record({t, f.x(), f.y(), f.z(), double(soil.interface().n_contacts()), normal_sum,
-                       soil.box().top_stress(), double(soil.interface().n_tunnelled()), leading_end_displacement});
+                       soil.box().top_stress(), sides[0], sides[1], double(soil.interface().n_tunnelled()),
+                       leading_end_displacement});
       }
     }
     link.send_done(link.n_steps(), t);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <stdexcept>
 
 namespace fdcosim::dem {
 
@@ -18,8 +19,23 @@ BoxScene::BoxScene(Simulation& simulation, const BoxSceneSettings& settings)
   walls_[0] = add("bottom", lower, Vec3::UnitZ());
   walls_[1] = add("x_min", lower, Vec3::UnitX());
   walls_[2] = add("x_max", upper, -Vec3::UnitX());
-  walls_[3] = add("y_min", lower, Vec3::UnitY());
-  walls_[4] = add("y_max", upper, -Vec3::UnitY());
+  if (settings.stress_controlled_sides) {
+    // Held in place (speed 0) until hold_side_stresses().
+    const double area = (b.upper[0] - b.lower[0]) * (b.upper[2] - b.lower[2]);
+    auto add_servo = [&](const char* name, const Vec3& point, const Vec3& normal) {
+      auto* wall = static_cast<ServoWall*>(&simulation.add_boundary(
+          std::make_unique<ServoWall>(name, point, normal, m, area, settings.side_servo)));
+      wall->drive(0.0);
+      return wall;
+    };
+    servo_sides_ = {add_servo("y_min", lower, Vec3::UnitY()), add_servo("y_max", upper, -Vec3::UnitY())};
+    side_servo_ = settings.side_servo;
+    walls_[3] = servo_sides_[0];
+    walls_[4] = servo_sides_[1];
+  } else {
+    walls_[3] = add("y_min", lower, Vec3::UnitY());
+    walls_[4] = add("y_max", upper, -Vec3::UnitY());
+  }
   if (settings.servo_top) {
     const double area = (b.upper[0] - b.lower[0]) * (b.upper[1] - b.lower[1]);
     servo_ = static_cast<ServoWall*>(&simulation.add_boundary(
@@ -35,6 +51,24 @@ BoxScene::BoxScene(Simulation& simulation, const BoxSceneSettings& settings)
         make_cylinder_surface("pipe", p.region.start, p.region.axis, p.region.length,
                               p.region.radius, p.n_around, p.n_along, p.material))));
   }
+}
+
+std::array<double, 2> BoxScene::hold_side_stresses() {
+  if (servo_sides_[0] == nullptr) throw std::logic_error("hold_side_stresses: the side walls are not servo walls");
+  std::array<double, 2> targets{};
+  for (int k = 0; k < 2; ++k) {
+    StressServoSettings held = side_servo_;
+    held.target_stress = servo_sides_[k]->stress();
+    servo_sides_[k]->control_stress(held);
+    targets[k] = held.target_stress;
+  }
+  return targets;
+}
+
+std::array<double, 2> BoxScene::side_stresses() const {
+  const Box b = box();
+  const double area = (b.upper[0] - b.lower[0]) * (b.upper[2] - b.lower[2]);
+  return {walls_[3]->normal_force() / area, walls_[4]->normal_force() / area};
 }
 
 Box BoxScene::box() const {

@@ -277,6 +277,11 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
     s.pull_speed = pull->number("speed", s.pull_speed, cf::positive(), "pull speed along x, m/s");
     s.pull_displacement = pull->number("displacement", s.pull_displacement, cf::positive(),
                                        "pull distance, m");
+    s.stress_controlled_sides =
+        pull->text("side_walls", "fixed", {"fixed", "stress"},
+                   "the two side walls across the pipe during the coupled pull: fixed in place (paper 3.1), or "
+                   "holding the normal stress they carry when the pull starts, as soil beyond them would") ==
+        "stress";
     pull->finish();
   }
   if (const auto output = dem.optional_section("output")) {
@@ -335,6 +340,9 @@ SceneModel make_scene_model(const SceneSettings& s, const Packing& packing, bool
   b.box = box.value_or(s.box);
   b.wall_material = model.materials.wall;
   b.servo_top = s.servo;
+  // The packing stage (rigid pipe) always has fixed sides; the choice is the pull's.
+  b.stress_controlled_sides = !rigid_pipe && s.stress_controlled_sides;
+  b.side_servo = s.servo;
   if (rigid_pipe && s.has_pipe) {
     b.pipe = PipeSurfaceSettings{s.pipe_region(), s.pipe_n_around, s.pipe_n_along, model.materials.interface};
   }

@@ -6,7 +6,8 @@
 // - on a small packing of the paper's particles (E = 150 MPa, Table 2)
 //   deposited under gravity, the top wall holds the 5.6 kPa surcharge
 //   within 2 % at equilibrium (the criterion; the residual comes from
-//   the packing's remaining vibration, averaged over 2000 steps).
+//   the packing's remaining vibration, averaged over 2000 steps);
+// - stress-controlled side walls hold their stress (the test below).
 #include "fdcosim/dem/box_scene.hpp"
 #include "fdcosim/dem/packing.hpp"
 #include "fdcosim/dem/servo_control.hpp"
@@ -16,6 +17,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
+#include <stdexcept>
 
 namespace fdcosim::dem {
 namespace {
@@ -47,57 +50,109 @@ TEST(ServoWall, ControlLawConvergesWithoutOvershootOnASofterSpring) {
   EXPECT_EQ(servo_wall_speed(settings, 2 * target_force, area, 0.0, dt), -settings.max_speed);
 }
 
-TEST(ServoWall, HoldsTheSurchargeOnASmallPackingWithinTwoPercent) {
-  MaterialTable materials;
-  PairProperties soil_pair;  // paper Table 2: α 0.7, μ 45°, β_r 0.15, η_r 1
-  const std::uint16_t soil = materials.add({"soil", 150e6, 2720.0}, soil_pair);
-  PairProperties wall_pair = soil_pair;
-  wall_pair.friction_angle = 0.0;  // frictionless walls (paper §3.3)
-  wall_pair.rolling = false;
-  const std::uint16_t wall = materials.add({"wall", 150e6, 2720.0}, wall_pair);
-  materials.set_pair(soil, wall, wall_pair);
+/// A few hundred of the paper's particles (E = 150 MPa, Table 2) deposited
+/// under gravity in a 6 x 6 x 10 cm box with a servo top wall at 5.6 kPa.
+struct SmallServoBox {
+  explicit SmallServoBox(bool stress_controlled_sides) {
+    MaterialTable materials;
+    PairProperties soil_pair;  // paper Table 2: α 0.7, μ 45°, β_r 0.15, η_r 1
+    const std::uint16_t soil = materials.add({"soil", 150e6, 2720.0}, soil_pair);
+    PairProperties wall_pair = soil_pair;
+    wall_pair.friction_angle = 0.0;  // frictionless walls (paper §3.3)
+    wall_pair.rolling = false;
+    const std::uint16_t wall = materials.add({"wall", 150e6, 2720.0}, wall_pair);
+    materials.set_pair(soil, wall, wall_pair);
 
-  CloudSettings cloud;
-  cloud.box = Box{{0, 0, 0}, {0.06, 0.06, 0.10}};
-  cloud.porosity = 0.55;  // loose: the servo compacts it
-  cloud.radius_scale = 0.8;
-  cloud.seed = 4;
-  const Packing packing =
-      make_cloud(ParticleSizeDistribution({{8e-3, 0.0}, {12e-3, 100.0}}), cloud);
-  ParticleStore particles;
-  // The cloud is non-overlapping at the scaled radii: deposit those.
-  Packing scaled = packing;
-  for (double& r : scaled.radii) r *= cloud.radius_scale;
-  add_packing(particles, scaled, soil, materials);
+    CloudSettings cloud;
+    cloud.box = Box{{0, 0, 0}, {0.06, 0.06, 0.10}};
+    cloud.porosity = 0.55;  // loose: the servo compacts it
+    cloud.radius_scale = 0.8;
+    cloud.seed = 4;
+    Packing scaled = make_cloud(ParticleSizeDistribution({{8e-3, 0.0}, {12e-3, 100.0}}), cloud);
+    // The cloud is non-overlapping at the scaled radii: deposit those.
+    for (double& r : scaled.radii) r *= cloud.radius_scale;
+    ParticleStore particles;
+    add_packing(particles, scaled, soil, materials);
 
-  SimulationSettings settings;
-  settings.threads = 1;  // a few hundred particles: one thread is fastest
-  Simulation simulation(std::move(particles), std::move(materials), settings);
-  StressServoSettings servo;
-  servo.target_stress = 5.6e3;
-  servo.max_speed = 0.5;
-  BoxSceneSettings box;
-  box.box = cloud.box;
-  box.wall_material = wall;
-  box.servo_top = servo;
-  BoxScene scene(simulation, box);
-
-  // ≈ 0.16 s of deposition and compaction, then 2000 steps of measurement.
-  const auto n_settle = static_cast<std::int64_t>(0.16 / simulation.timestep());
-  simulation.run(n_settle);
-  double sum = 0.0;
-  const int n_average = 2000;
-  for (int k = 0; k < n_average; ++k) {
-    simulation.step();
-    sum += scene.top_stress();
+    SimulationSettings settings;
+    settings.threads = 1;  // a few hundred particles: one thread is fastest
+    simulation = std::make_unique<Simulation>(std::move(particles), std::move(materials), settings);
+    servo.target_stress = 5.6e3;
+    servo.max_speed = 0.5;
+    BoxSceneSettings box;
+    box.box = cloud.box;
+    box.wall_material = wall;
+    box.servo_top = servo;
+    box.stress_controlled_sides = stress_controlled_sides;
+    box.side_servo = servo;
+    scene = std::make_unique<BoxScene>(*simulation, box);
   }
-  const double mean = sum / n_average;
-  EXPECT_NEAR(mean / servo.target_stress, 1.0, 0.02) << "mean top stress " << mean << " Pa";
-  EXPECT_NEAR(scene.top_stress() / servo.target_stress, 1.0, 0.02);
+  /// Mean of `measure()` over n steps.
+  template <class Measure>
+  double mean_over(int n, Measure measure) {
+    double sum = 0.0;
+    for (int k = 0; k < n; ++k) {
+      simulation->step();
+      sum += measure();
+    }
+    return sum / n;
+  }
+  void run_for(double seconds) { simulation->run(static_cast<std::int64_t>(seconds / simulation->timestep())); }
+
+  StressServoSettings servo;
+  std::unique_ptr<Simulation> simulation;
+  std::unique_ptr<BoxScene> scene;
+};
+
+TEST(ServoWall, HoldsTheSurchargeOnASmallPackingWithinTwoPercent) {
+  SmallServoBox box(false);
+  box.run_for(0.16);  // deposition and compaction
+  BoxScene& scene = *box.scene;
+  const double mean = box.mean_over(2000, [&] { return scene.top_stress(); });
+  EXPECT_NEAR(mean / box.servo.target_stress, 1.0, 0.02) << "mean top stress " << mean << " Pa";
+  EXPECT_NEAR(scene.top_stress() / box.servo.target_stress, 1.0, 0.02);
   EXPECT_GE(scene.top().n_contacts(), 3u);
   // The bottom carries the surcharge plus the weight of the packing.
-  const double weight_stress = solid_volume(simulation.particles()) * 2720.0 * 9.81 / (0.06 * 0.06);
-  EXPECT_NEAR(scene.bottom_stress() / (servo.target_stress + weight_stress), 1.0, 0.05);
+  const double weight_stress = solid_volume(box.simulation->particles()) * 2720.0 * 9.81 / (0.06 * 0.06);
+  EXPECT_NEAR(scene.bottom_stress() / (box.servo.target_stress + weight_stress), 1.0, 0.05);
+}
+
+// [dem.pull] side_walls = "stress": once told, the side walls hold the stress
+// they carry instead of their position. Doubling the surcharge then leaves
+// their stress where it was (within 5 %: the servo follows a packing that is
+// being recompressed; the top wall's 2 % is for a packing at rest) and moves
+// them outwards, where fixed sides see their stress rise by K x 5.6 kPa
+// (K of order 0.3-0.5 here: well beyond 5 %).
+TEST(ServoWall, StressControlledSidesHoldTheirStressWhenTheSurchargeDoubles) {
+  for (const bool stress_controlled : {true, false}) {
+    SmallServoBox box(stress_controlled);
+    box.run_for(0.16);
+    BoxScene& scene = *box.scene;
+    auto mean_sides = [&] {
+      const auto sides = scene.side_stresses();
+      return 0.5 * (sides[0] + sides[1]);
+    };
+    const double before = box.mean_over(500, mean_sides);
+    ASSERT_GT(before, 500.0) << "the side walls carry no stress to hold";
+    if (stress_controlled) {
+      const auto targets = scene.hold_side_stresses();
+      EXPECT_GT(targets[0], 0.0);
+    } else {
+      EXPECT_THROW(scene.hold_side_stresses(), std::logic_error);
+    }
+    StressServoSettings doubled = box.servo;
+    doubled.target_stress = 2.0 * box.servo.target_stress;
+    scene.servo_top()->control_stress(doubled);
+    box.run_for(0.1);
+    const double after = box.mean_over(2000, mean_sides);
+    if (stress_controlled) {
+      EXPECT_NEAR(after / before, 1.0, 0.05) << before << " Pa -> " << after << " Pa";
+      EXPECT_LT(scene.wall(3).point().y(), 0.0) << "the y- wall did not move out";
+      EXPECT_GT(scene.wall(4).point().y(), 0.06) << "the y+ wall did not move out";
+    } else {
+      EXPECT_GT(after / before, 1.05) << before << " Pa -> " << after << " Pa with fixed sides";
+    }
+  }
 }
 
 }  // namespace

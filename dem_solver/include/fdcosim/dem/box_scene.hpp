@@ -30,6 +30,11 @@ struct BoxSceneSettings {
   /// Servo-controlled top wall (stress mode) when set; a fixed wall otherwise.
   std::optional<StressServoSettings> servo_top;
   std::optional<PipeSurfaceSettings> pipe;
+  /// The two side walls across the pipe (y− and y+) as servo walls, held in
+  /// place until hold_side_stresses() (then at `side_servo`'s gain and speed
+  /// cap, with the target each wall carries at that moment).
+  bool stress_controlled_sides = false;
+  StressServoSettings side_servo;
 };
 
 class BoxScene {
@@ -53,6 +58,12 @@ class BoxScene {
   PlanarWall& wall(int k) { return *walls_[k]; }  ///< 0 bottom, 1..4 sides x−, x+, y−, y+
   PlanarWall& top() { return *top_; }
   ServoWall* servo_top() { return servo_; }
+  /// From now on the y side walls hold the normal stress they carry now
+  /// instead of their position (stress_controlled_sides); returns the two
+  /// target stresses, Pa. Throws if the sides are not servo walls.
+  std::array<double, 2> hold_side_stresses();
+  /// Normal stress on the y− and y+ walls in the last step, Pa.
+  std::array<double, 2> side_stresses() const;
   TriangleSurface* pipe() { return pipe_; }
   const std::optional<CylinderRegion>& pipe_region() const { return pipe_region_; }
 
@@ -61,6 +72,8 @@ class BoxScene {
   std::array<PlanarWall*, 5> walls_{};
   PlanarWall* top_ = nullptr;
   ServoWall* servo_ = nullptr;
+  std::array<ServoWall*, 2> servo_sides_{};
+  StressServoSettings side_servo_;
   TriangleSurface* pipe_ = nullptr;
   std::optional<CylinderRegion> pipe_region_;
 };

@@ -68,6 +68,9 @@ struct SceneSettings {
   GenerationSettings generation;
   double pull_speed = 0.02;         ///< m/s
   double pull_displacement = 0.005; ///< m
+  /// Coupled pull-out: the y side walls hold, from the pull's start, the
+  /// stress they carry then instead of their position ([dem.pull] side_walls).
+  bool stress_controlled_sides = false;
   double record_interval = 1e-3;    ///< s between two rows of the series
   bool snapshots = true;
   /// Leading-end displacements (m) at which the coupled pull-out writes a
