@@ -18,7 +18,7 @@
 // stiffness_ratio, friction_angle, stiffness; [dem.box] size, surcharge,
 // servo_gain, servo_max_speed; [dem.pipe] radius, centre, n_around, n_along;
 // [dem.packing] file, porosity, loose_porosity, seed and the stage
-// settings; [dem.pull] speed, displacement; [dem.output] record_interval,
+// settings; [dem.pull] speed, displacement, side_walls; [dem.output] record_interval,
 // snapshots, snapshots_at. cases/deposition/README.md and cases/rigid_pipe/README.md list
 // every key with its default and source.
 #pragma once
