@@ -329,7 +329,12 @@ class TriaxialRun {
         const double planned = std::min(excess, std::max(0.5 * excess, s_.porosity_tolerance));
         next = friction * std::exp(-planned / slope);
       }
-      next = std::clamp(next, friction * s_.friction_reduction * s_.friction_reduction, 0.98 * friction);
+      // Near the target, small steps: the densification comes in avalanches
+      // (up to 0.013 in one round at 3000 particles), which a large step
+      // triggers in full.
+      const double smallest_factor =
+          n_inner - aim > 3.0 * s_.porosity_tolerance ? s_.friction_reduction * s_.friction_reduction : 0.95;
+      next = std::clamp(next, smallest_factor * friction, 0.98 * friction);
       previous_friction = friction;
       previous_porosity = n_inner;
       friction = next;
@@ -365,7 +370,11 @@ class TriaxialRun {
     const double volume0 = cell_->volume();
     result_.initial_cell_size = cell_->dimensions();
     const double speed = platen_speed(s_.axial_strain_rate);
-    StressServoSettings servo{s_.confining_stress, s_.servo_gain, s_.servo_speed_factor * speed};
+    // The cap is not lowered for a slower shear: the walls follow slip
+    // events, whose speed is the sample's, not the platens' (at half the rate
+    // a cap of 4 × the platen speed let σ3 miss by 3 %).
+    const double cap_speed = platen_speed(std::max(s_.axial_strain_rate, s_.preparation_strain_rate));
+    StressServoSettings servo{s_.confining_stress, s_.servo_gain, s_.servo_speed_factor * cap_speed};
     double next_record = 0.0, next_report = 0.1 * s_.final_axial_strain;
     std::int64_t steps = 0;
     double axial_strain = 0.0;

@@ -11,10 +11,12 @@
 //      looser initial porosity;
 //   2. radius expansion in the fixed cell to full size (loose: no stress
 //      locked in), without rolling resistance;
-//   3. compaction: all six walls servo-controlled to the confining stress;
-//      while the porosity at rest is above the target, the micro friction is
-//      lowered step by step (the sample rearranges and densifies: porosity
-//      only ever decreases, so it lands just below the target);
+//   3. compaction: all six walls servo-controlled to the confining stress,
+//      starting loose (rolling resistance on), so that the target is
+//      approached from above for every sample size; while the porosity at
+//      rest is above the target, the micro friction is lowered step by step
+//      (the sample rearranges and densifies: porosity only ever decreases,
+//      so it lands just below target + tolerance);
 //   4. isotropic consolidation: the test's friction and rolling resistance
 //      restored, the servo holds the confining stress until every wall is
 //      within tolerance and the sample at rest;
@@ -71,7 +73,11 @@ struct TriaxialSettings {
   double initial_porosity = 0.5;          // of the cell when the radii reach full size
   double initial_size_fraction = 0.6;     // cloud radii / final radii
   std::int64_t expansion_steps = 10000;
-  double porosity_tolerance = 0.005;      // compaction stops within this of the target
+  /// Compaction stops once the interior porosity is below target + this.
+  /// 0.002: the peak friction angle changes by about 0.6° per 0.001 of
+  /// interior porosity (cases/triaxial_frs/README.md), so the issue's ±0.005
+  /// would allow ±3° between two samples.
+  double porosity_tolerance = 0.002;
   double friction_reduction = 0.8;        // factor on μ per compaction round (first step; later ones: secant)
   /// Micro friction of the first compaction round, degrees (0: the soil's),
   /// and whether the rolling resistance is on while compacting: a start
@@ -93,9 +99,11 @@ struct TriaxialSettings {
   /// The servo walls move with the sample's boundary (triaxial_cell.hpp):
   /// σ3 held through slip events.
   bool servo_follow_boundary = true;
-  /// Servo wall speed cap, as a multiple of the platen speed: of the shear
-  /// during the shear, of a shear at `preparation_strain_rate` during the
-  /// preparation (so that the sample does not depend on the shear's rate).
+  /// Servo wall speed cap, as a multiple of the platen speed of a shear at
+  /// `preparation_strain_rate` (so that the sample does not depend on the
+  /// shear's rate) or, during a faster shear, at the shear's rate: a slower
+  /// shear keeps the cap, since the walls follow slip events at the
+  /// sample's speed, not the platens'.
   double servo_speed_factor = 4.0;
   double preparation_strain_rate = 0.5;  // 1/s
   double record_strain_interval = 5e-5;
