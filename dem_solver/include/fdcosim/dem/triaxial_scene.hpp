@@ -74,7 +74,7 @@ struct TriaxialSettings {
   double initial_size_fraction = 0.6;     // cloud radii / final radii
   std::int64_t expansion_steps = 10000;
   /// Compaction stops once the interior porosity is below target + this.
-  /// 0.002: the peak friction angle changes by about 0.6° per 0.001 of
+  /// 0.002: the peak friction angle changes by up to 0.6° per 0.001 of
   /// interior porosity (cases/triaxial_frs/README.md), so the issue's ±0.005
   /// would allow ±3° between two samples.
   double porosity_tolerance = 0.002;
