@@ -303,7 +303,8 @@ class TriaxialRun {
   /// (the secant of the last two rounds underestimates the next step's
   /// densification by up to 60 %), so a round plans half the remaining
   /// densification, but not less than one tolerance, and the friction moves
-  /// by a factor within [friction_reduction², 0.98].
+  /// by a factor within [friction_reduction², 0.98], within [0.95, 0.98]
+  /// once the porosity is within three tolerances of the aim.
   void compact() {
     const auto start = Clock::now();
     double friction = s_.compaction_friction_deg > 0.0 ? s_.compaction_friction_deg : s_.soil.friction_angle_deg;
