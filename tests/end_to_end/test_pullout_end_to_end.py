@@ -23,6 +23,9 @@ coupler, the FE and the DEM process, checked against physical invariants:
    of the pull), each holding contacts whose Polyline connectivity joins
    touching spheres; the XDMF is well-formed XML and gives those frames a
    contacts grid; the report script draws both soil figures from them.
+6. The pipe rests on the soil before the pull: the net transverse soil
+   force on it stays within 2 % of the grains' normal force on it, and it
+   keeps at least 90 % of its contacts (the damping that stops it ringing).
 
 usage: test_pullout_end_to_end.py BIN_DIR CASE_TOML WORK_DIR
 """
@@ -168,6 +171,22 @@ def main():
           "top-wall stress %.0f Pa before the pull (target %.0f Pa +- 2 %%, the servo's equilibrium accuracy)"
           % (mean_top, SURCHARGE))
     print("info top-wall stress during the second half of the pull: %.0f Pa" % top[t_dem > t_fe[pulling][0]].mean())
+
+    # 6. the pipe rests on the soil before the pull: without self-weight the
+    # net transverse soil force on a pipe at rest is zero; 2 % of the grains'
+    # normal force on it is the margin (a pipe ringing against the grains,
+    # as without [fe.damping] local, swung by 30 % of it and lost two thirds
+    # of its contacts), and its contacts are kept (at least 90 % of those at
+    # the start of the hold, when the packing had settled on the rigid pipe).
+    transverse = np.hypot(dem_series["force_y"], dem_series["force_z"])[settled]
+    normal = dem_series["normal_force_sum"][settled]
+    check(normal.min() > 0.0 and (transverse / normal).max() <= 0.02,
+          "net transverse force on the pipe in the hold at most %.2g %% of the normal force %.0f N (limit 2 %%)"
+          % (100.0 * (transverse / normal).max(), normal.mean()))
+    contacts = dem_series["n_contacts"]
+    check(contacts[settled].min() >= 0.9 * contacts[0],
+          "the pipe keeps its contacts through the hold (%d at least, %d at the start)"
+          % (contacts[settled].min(), contacts[0]))
 
     # 4. repeatable, the cached stage reused.
     log2 = run(bin_dir, case, second, cache)
