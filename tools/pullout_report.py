@@ -3,7 +3,12 @@
 paper's values drawn on the same axes (issue 5, items 1-8), and the soil
 around the pipe from the DEM snapshots (Figures 15-16).
 
-usage: tools/pullout_report.py RESULTS_DIR [--case-name NAME] [--wall-time S]
+usage: tools/pullout_report.py RESULTS_DIR [--case-name NAME] [--wall-time S] [--compare DIR ...]
+
+--compare DIR draws another run's curves on the force and strain plots and
+adds its peak to report.md: the same case with the Kondner pipe, or at half
+the pull speed (item 8 and the quasi-static check of issue 5), e.g.
+    tools/pullout_report.py results/quick --compare results/quick_kondner
 
 Reads what the run wrote in RESULTS_DIR (see load_run below) and writes
 summary.json, report.md and plots/*.png there.
@@ -39,32 +44,39 @@ def finish(fig, axes, out, legend_size=None):
     plt.close(fig)
 
 
-def plot_force_displacement(series, out):
+def plot_force_displacement(series, out, others=()):
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ax.plot(series["displacement"] * 1e3, series["force"] / 1e3, label="fdcosim")
+    for k, other in enumerate(others):
+        ax.plot(other["series"]["displacement"] * 1e3, other["series"]["force"] / 1e3, linestyle="--",
+                color="C%d" % (k + 3), label=other["label"])
     ax.plot([paper.PAPER_PEAK_DISPLACEMENT_M * 1e3], [paper.PAPER_PEAK_FORCE_N / 1e3], "s",
             label="paper FE-DE peak (Fig. 8)")
     ax.plot([paper.MEASURED_PEAK_DISPLACEMENT_M * 1e3], [paper.MEASURED_PEAK_FORCE_N / 1e3], "o",
             label="measured peak (Fig. 8)")
     ax.set_xlabel("leading-end displacement (mm)")
     ax.set_ylabel("pull-out force (kN)")
-    finish(fig, [ax], out)
+    finish(fig, [ax], out, legend_size=7 if others else None)
 
 
-def plot_strain(series, out):
+def plot_strain(series, out, others=()):
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2))
     a.plot(series["force"] / 1e3, series["strain"] * 1e6, label="fdcosim")
+    b.plot(series["displacement"] * 1e3, series["strain"] * 1e6, label="fdcosim")
+    for k, other in enumerate(others):
+        style = dict(linestyle="--", color="C%d" % (k + 3), label=other["label"])
+        a.plot(other["series"]["force"] / 1e3, other["series"]["strain"] * 1e6, **style)
+        b.plot(other["series"]["displacement"] * 1e3, other["series"]["strain"] * 1e6, **style)
     a.plot([paper.PAPER_PEAK_FORCE_N / 1e3], [paper.PAPER_PEAK_STRAIN * 1e6], "s", label="paper (Fig. 9)")
     a.plot([paper.MEASURED_PEAK_FORCE_N / 1e3], [paper.MEASURED_PEAK_STRAIN * 1e6], "o", label="measured (Fig. 9)")
     a.set_xlabel("pull-out force (kN)")
     a.set_ylabel("leading-end axial strain (µε)")
-    b.plot(series["displacement"] * 1e3, series["strain"] * 1e6, label="fdcosim")
     b.plot([paper.PAPER_PEAK_DISPLACEMENT_M * 1e3], [paper.PAPER_PEAK_STRAIN * 1e6], "s", label="paper (Fig. 10)")
     b.plot([paper.MEASURED_PEAK_DISPLACEMENT_M * 1e3], [paper.MEASURED_PEAK_STRAIN * 1e6], "o",
            label="measured (Fig. 10)")
     b.set_xlabel("leading-end displacement (mm)")
     b.set_ylabel("leading-end axial strain (µε)")
-    finish(fig, [a, b], out)
+    finish(fig, [a, b], out, legend_size=7 if others else None)
 
 
 def plot_profiles(profiles, out):
@@ -490,16 +502,29 @@ def profile_near(profiles, displacement):
     return min(profiles, key=lambda p: abs(p["leading_displacement"] - displacement))
 
 
-def write_report(results, case_name, wall_time):
+def load_comparison(results):
+    """Another run's FE series, labelled by its pipe material and pull speed."""
+    series, _, _, run = load_run(results)
+    label = "%s: %s" % (os.path.basename(os.path.normpath(results)), run.get("material", "unknown").split()[0])
+    if "pull_speed" in run:
+        label += ", %.4g m/s" % float(run["pull_speed"])
+    i = peak_of(series)
+    return {"dir": results, "label": label, "series": series,
+            "peak": {"force_N": float(series["force"][i]), "displacement_m": float(series["displacement"][i]),
+                     "strain": float(series["strain"][i])}}
+
+
+def write_report(results, case_name, wall_time, compare=()):
     series, profiles, pressures, run = load_run(results)
+    others = [load_comparison(d) for d in compare]
     plots = os.path.join(results, "plots")
     os.makedirs(plots, exist_ok=True)
     length = float(run.get("length", paper.PIPE_LENGTH_M))
     i = peak_of(series)
     peak = {"force_N": float(series["force"][i]), "displacement_m": float(series["displacement"][i]),
             "strain": float(series["strain"][i])}
-    plot_force_displacement(series, os.path.join(plots, "force_displacement.png"))
-    plot_strain(series, os.path.join(plots, "strain.png"))
+    plot_force_displacement(series, os.path.join(plots, "force_displacement.png"), others)
+    plot_strain(series, os.path.join(plots, "strain.png"), others)
     asce, asce_inputs = plot_force_per_length(series, length, os.path.join(plots, "force_per_length.png"))
     summary = {
         "case": case_name,
@@ -513,6 +538,11 @@ def write_report(results, case_name, wall_time):
         "wall_time_s": wall_time,
         "pipe_material": run.get("material", "unknown"),
     }
+    if others:
+        summary["compared"] = [{"results": o["dir"], "label": o["label"], "peak_pull_force_N": o["peak"]["force_N"],
+                                "leading_end_displacement_at_peak_m": o["peak"]["displacement_m"],
+                                "leading_end_strain_at_peak": o["peak"]["strain"],
+                                "peak_force_change": o["peak"]["force_N"] / peak["force_N"] - 1.0} for o in others]
     if pressures:
         plot_pressures(pressures, os.path.join(plots, "initial_pressures.png"))
         summary["initial_pressures_Pa"] = pressures
@@ -569,6 +599,13 @@ def write_report(results, case_name, wall_time):
     if profiles:
         lines += ["", "## Along the pipe (Figures 11-13)", "", "![profiles](plots/profiles.png)",
                   "![transverse](plots/transverse.png)"]
+    if others:
+        lines += ["", "## Compared runs", "", "| run | peak force (kN) | at (mm) | strain at peak (µε) | vs this run |",
+                  "|---|---|---|---|---|"]
+        lines += ["| %s | %.2f | %.1f | %.0f | %s |" % (o["label"], o["peak"]["force_N"] / 1e3,
+                                                      o["peak"]["displacement_m"] * 1e3, o["peak"]["strain"] * 1e6,
+                                                      pct(o["peak"]["force_N"], peak["force_N"])) for o in others]
+        lines += ["", "Their curves are drawn dashed on the force and strain plots."]
     lines += soil_lines
     with open(os.path.join(results, "report.md"), "w") as fh:
         fh.write("\n".join(lines) + "\n")
@@ -580,9 +617,14 @@ def main():
     parser.add_argument("results")
     parser.add_argument("--case-name", default=None)
     parser.add_argument("--wall-time", type=float, default=None)
+    parser.add_argument("--compare", action="append", default=[], metavar="DIR",
+                        help="another run's results folder to draw beside this one (repeatable)")
     args = parser.parse_args()
+    for other in args.compare:
+        if not os.path.exists(os.path.join(other, "fe.h5")):
+            parser.error("--compare %s: no fe.h5 there (expected the results folder of a pull-out run)" % other)
     summary = write_report(args.results, args.case_name or os.path.basename(os.path.normpath(args.results)),
-                           args.wall_time)
+                           args.wall_time, args.compare)
     print("report: peak %.0f N at %.1f mm, strain %.0f µε -> %s" % (
         summary["peak_pull_force_N"], summary["leading_end_displacement_at_peak_m"] * 1e3,
         summary["leading_end_strain_at_peak"] * 1e6, os.path.join(args.results, "report.md")))

@@ -25,6 +25,7 @@ RunRecorder::RunRecorder(PipeSimulation& simulation, ResultsWriter& writer, doub
   writer.run_attribute("stable_step_bound", simulation.last_stable_step_bound());
   writer.run_attribute("axial_shear", s.loads.axial_shear);
   writer.run_attribute("youngs_modulus", s.material->initial_youngs_modulus());
+  writer.run_attribute("pull_speed", s.pull.speed);
 }
 
 void RunRecorder::sample() {

@@ -26,10 +26,13 @@ coupler, the FE and the DEM process, checked against physical invariants:
 6. The pipe rests on the soil before the pull: the net transverse soil
    force on it stays within 2 % of the grains' normal force on it, and it
    keeps at least 90 % of its contacts (the damping that stops it ringing).
+7. The report's --compare draws another run beside this one: the identical
+   rerun compares at exactly 0 % difference of the peak force.
 
 usage: test_pullout_end_to_end.py BIN_DIR CASE_TOML WORK_DIR
 """
 import csv
+import json
 import math
 import os
 import shutil
@@ -197,6 +200,17 @@ def main():
 
     # 5. the snapshots of Figures 15-16, and the report's figures from them.
     check_snapshots(first, speed, t_fe)
+
+    # 7. the report compares runs: the identical rerun differs by exactly 0 %.
+    report = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "pullout_report.py")
+    result = subprocess.run([sys.executable, report, first, "--compare", second], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, timeout=300)
+    with open(os.path.join(first, "summary.json")) as fh:
+        compared = json.load(fh).get("compared", [])
+    with open(os.path.join(first, "report.md")) as fh:
+        has_section = "## Compared runs" in fh.read()
+    check(result.returncode == 0 and len(compared) == 1 and compared[0]["peak_force_change"] == 0.0 and has_section,
+          "report --compare with the rerun: one compared run, peak force change exactly 0")
 
     print("%d passed, %d failed" % (len(passes), len(failures)))
     sys.exit(1 if failures else 0)
