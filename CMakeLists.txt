@@ -35,7 +35,19 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Boost REQUIRED)
 find_package(GTest REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+# libzmq: only zmq.h and the library. Its pkg-config file adds mit-krb5's
+# include path, which CMake files under the include directories on the first
+# configure and under the compile flags on every later one, so each build
+# after the first configure recompiled everything.
+find_path(ZMQ_INCLUDE_DIR zmq.h)
+find_library(ZMQ_LIBRARY zmq)
+if(NOT ZMQ_INCLUDE_DIR OR NOT ZMQ_LIBRARY)
+  message(FATAL_ERROR "libzmq not found (zmq.h: ${ZMQ_INCLUDE_DIR}, library: ${ZMQ_LIBRARY}); "
+                      "install libzmq3-dev (tools/setup-debian.sh)")
+endif()
+add_library(fdcosim_zmq INTERFACE IMPORTED)
+set_target_properties(fdcosim_zmq PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${ZMQ_INCLUDE_DIR}"
+                                             INTERFACE_LINK_LIBRARIES "${ZMQ_LIBRARY}")
 find_package(cppzmq REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 if(FDCOSIM_OPENMP)

@@ -17,7 +17,7 @@ set(FDCOSIM_PROTOCOL_SOURCES
   CACHE INTERNAL "protocol sources, also compiled into the sanitized fuzz test")
 add_library(fdcosim_protocol ${FDCOSIM_PROTOCOL_SOURCES})
 target_include_directories(fdcosim_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fdcosim_protocol PUBLIC cppzmq PkgConfig::ZMQ)
+target_link_libraries(fdcosim_protocol PUBLIC cppzmq fdcosim_zmq)
 target_compile_definitions(fdcosim_protocol PUBLIC FDCOSIM_VERSION="${PROJECT_VERSION}")
 set_target_properties(fdcosim_protocol PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
