@@ -53,12 +53,19 @@ BoxScene::BoxScene(Simulation& simulation, const BoxSceneSettings& settings)
   }
 }
 
+double BoxScene::side_area() const {
+  const Box b = box();  // its height follows the top wall
+  return (b.upper[0] - b.lower[0]) * (b.upper[2] - b.lower[2]);
+}
+
 std::array<double, 2> BoxScene::hold_side_stresses() {
   if (servo_sides_[0] == nullptr) throw std::logic_error("hold_side_stresses: the side walls are not servo walls");
+  const std::array<double, 2> now = side_stresses();
   std::array<double, 2> targets{};
   for (int k = 0; k < 2; ++k) {
+    servo_sides_[k]->set_area(side_area());  // the stress it holds is the one side_stresses() reports
     StressServoSettings held = side_servo_;
-    held.target_stress = servo_sides_[k]->stress();
+    held.target_stress = now[k];
     servo_sides_[k]->control_stress(held);
     targets[k] = held.target_stress;
   }
@@ -66,8 +73,7 @@ std::array<double, 2> BoxScene::hold_side_stresses() {
 }
 
 std::array<double, 2> BoxScene::side_stresses() const {
-  const Box b = box();
-  const double area = (b.upper[0] - b.lower[0]) * (b.upper[2] - b.lower[2]);
+  const double area = side_area();
   return {walls_[3]->normal_force() / area, walls_[4]->normal_force() / area};
 }
 

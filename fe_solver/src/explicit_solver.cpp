@@ -78,9 +78,8 @@ void ExplicitSolver::step() {
       // force loses the fraction `local` when it drives the motion and gains
       // it when it opposes it (sign taken at the mid-step velocity estimate).
       const double v_estimate = v_old + 0.5 * dt_n * force * inverse_mass_[d];
-      const double removed = force * v_estimate > 0.0 ? local_damping_ * force
-                             : force * v_estimate < 0.0 ? -local_damping_ * force
-                                                        : 0.0;
+      const double power = force * v_estimate;
+      const double removed = local_damping_ * force * double((power > 0.0) - (power < 0.0));
       force -= removed;
       damping_power += removed * v_old;
     }

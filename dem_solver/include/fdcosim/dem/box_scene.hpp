@@ -64,6 +64,8 @@ class BoxScene {
   std::array<double, 2> hold_side_stresses();
   /// Normal stress on the y− and y+ walls in the last step, Pa.
   std::array<double, 2> side_stresses() const;
+  /// Area of a y side wall against the packing, m² (the height follows the top wall).
+  double side_area() const;
   TriangleSurface* pipe() { return pipe_; }
   const std::optional<CylinderRegion>& pipe_region() const { return pipe_region_; }
 
