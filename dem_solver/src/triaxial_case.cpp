@@ -93,6 +93,9 @@ void read_test(const cf::Section& t, TriaxialSettings& s) {
                                        "strain rate whose platen speed sets the servo speed cap while preparing, 1/s");
   s.record_strain_interval = t.number("record_strain_interval", s.record_strain_interval, cf::positive(),
                                       "axial strain between two recorded samples");
+  s.rest_after_shear = t.boolean("rest_after_shear", s.rest_after_shear,
+                                 "after the compression, hold the platens until the sample is at rest "
+                                 "(the static check of the wall stresses against the contacts)");
   s.seed = static_cast<std::uint64_t>(t.integer("seed", 1, 0, 1000000000, "random seed of the sample"));
   t.finish();
 }

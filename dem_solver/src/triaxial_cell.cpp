@@ -100,36 +100,69 @@ void TriaxialCell::drive(int face, double speed) {
   wall(face).set_velocity(speed * inward_normal(face));
 }
 
-Eigen::Matrix3d TriaxialCell::contact_stress() const {
+TriaxialCell::StressBalance TriaxialCell::stress_balance() const {
   const ParticleStore& particles = simulation_.particles();
   const MaterialTable& materials = simulation_.materials();
+  const double dt = simulation_.timestep();
+  // The configuration at the start of the last step, where its forces were
+  // evaluated (leapfrog: x(t+dt) = x(t) + dt v(t+dt/2); walls: p += dt v_w).
+  auto position = [&](std::uint32_t slot) -> Vec3 {
+    return particles.position[slot] - dt * particles.velocity[slot];
+  };
+  std::array<Vec3, n_faces> plane;
+  for (int face = 0; face < n_faces; ++face) plane[face] = wall(face).point() - dt * wall(face).velocity();
+  const Vec3 lower(plane[x_min].x(), plane[y_min].y(), plane[z_min].z());
+  const Vec3 upper(plane[x_max].x(), plane[y_max].y(), plane[z_max].z());
+  const Vec3 size = upper - lower;
+  const double volume = size.prod();
+  const Vec3 centre = 0.5 * (lower + upper);
+
   AverageStressAccumulator accumulator;
-  // Sphere–sphere: force on 2 is F_N n + F_T (contact_law.hpp), branch from
-  // the centre of 1 to that of 2 is n (r1 + r2 − Δ), as evaluated in the step.
+  // Sphere–sphere: force on 2 is F_N n + F_T (contact_law.hpp: force_on_1 =
+  // −F_N n − F_T, F_N = K_N Δ, eq. 2–4), branch x2 − x1. The pairs listed
+  // are those touching now; a pair that separated during the step is
+  // missing, but its force at the start of the step was below K_N times one
+  // step's approach, a few 1e-7 m against micrometre overlaps.
   simulation_.for_each_pair_contact([&](const PairContact& c) {
-    const double distance = particles.radius[c.slot1] + particles.radius[c.slot2] - c.overlap;
-    accumulator.add_contact(c.normal_force * c.normal + c.shear_force, distance * c.normal);
+    const Vec3 branch = position(c.slot2) - position(c.slot1);
+    const double distance = branch.norm();
+    const double overlap = particles.radius[c.slot1] + particles.radius[c.slot2] - distance;
+    if (overlap <= 0.0) return;  // touches only after the step: no force in it
+    const Vec3 normal = branch / distance;
+    const double kn = series_stiffness(
+        particle_normal_stiffness(materials.material(particles.material[c.slot1]).young_modulus,
+                                  particles.radius[c.slot1]),
+        particle_normal_stiffness(materials.material(particles.material[c.slot2]).young_modulus,
+                                  particles.radius[c.slot2]));
+    accumulator.add_contact(kn * overlap * normal + c.shear_force, branch);
   });
   // Sphere–wall: the particle pushes the wall along −n with F = K_N (r − d)
-  // (frictionless walls carry no tangential force); the branch from the
-  // centre to the contact point is −d n.
+  // (frictionless walls carry no tangential force); the contact point is the
+  // centre's projection on the plane.
   const double wall_young = materials.material(wall_material_).young_modulus;
+  StressBalance balance;
   for (int face = 0; face < n_faces; ++face) {
     const Vec3& n = wall(face).normal();
-    const Vec3& p = wall(face).point();
-    for (std::size_t i = 0; i < particles.size(); ++i) {
+    for (std::uint32_t i = 0; i < particles.size(); ++i) {
       const double r = particles.radius[i];
-      const double d = (particles.position[i] - p).dot(n);
+      const Vec3 x = position(i);
+      const double d = (x - plane[face]).dot(n);
       if (d >= r) continue;
       const std::uint16_t m = particles.material[i];
       const double kn = sphere_boundary_stiffness(materials.pair(m, wall_material_),
                                                   materials.material(m).young_modulus, r, wall_young)
                             .normal;
       const double force = kn * (r - d);
-      accumulator.add_contact(-force * n, -d * n);
+      accumulator.add_boundary_contact(-force * n, x, x - d * n);
     }
+    balance.wall[face] = wall(face).normal_force() * size[axis_of(face)] / volume;
   }
-  return accumulator.stress(volume());
+  balance.contact = accumulator.stress(volume);
+  AverageStressAccumulator unbalanced;
+  for (std::uint32_t i = 0; i < particles.size(); ++i)
+    unbalanced.add_contact(particles.force[i], position(i) - centre);
+  balance.unbalanced = unbalanced.stress(volume);
+  return balance;
 }
 
 }  // namespace fdcosim::dem

@@ -2,6 +2,7 @@
 
 #include "fdcosim/dem/hdf5_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -11,15 +12,32 @@
 namespace fdcosim::dem {
 namespace {
 
-/// Row-major n × 6 table of the symmetric tensor's components xx yy zz xy xz yz.
-std::vector<double> tensor_rows(const std::vector<TriaxialSample>& samples) {
+/// Row-major n × 6 table of a symmetric tensor's components xx yy zz xy xz yz.
+std::vector<double> tensor_rows(const std::vector<TriaxialSample>& samples,
+                                Eigen::Matrix3d TriaxialSample::*tensor) {
   std::vector<double> rows;
   rows.reserve(6 * samples.size());
   for (const TriaxialSample& x : samples) {
-    const Eigen::Matrix3d& s = x.contact_stress;
+    const Eigen::Matrix3d& s = x.*tensor;
     for (double v : {s(0, 0), s(1, 1), s(2, 2), s(0, 1), s(0, 2), s(1, 2)}) rows.push_back(v);
   }
   return rows;
+}
+
+double axis_wall_stress(const TriaxialSample& x, int axis) {
+  return 0.5 * (x.wall_stress[2 * axis] + x.wall_stress[2 * axis + 1]);
+}
+
+/// Largest of `miss(sample, axis)` over the shear samples after the first
+/// 0.1 % of axial strain (the platens' start, as for the lateral stress).
+template <class F>
+double worst_over_shear(const TriaxialResult& result, F miss) {
+  double worst = 0.0;
+  for (const TriaxialSample& x : result.shear) {
+    if (x.axial_strain <= 1e-3) continue;
+    for (int axis = 0; axis < 3; ++axis) worst = std::max(worst, miss(x, axis));
+  }
+  return worst;
 }
 
 template <class F>
@@ -38,8 +56,10 @@ void write_samples(Hdf5File& file, const std::string& group, const std::vector<T
   file.write(group + "/time", column(samples, [](const TriaxialSample& x) { return x.time; }));
   file.write(group + "/wall_stress", walls, 6);
   file.set_attribute(group + "/wall_stress", "columns", std::string("x_min x_max y_min y_max z_min z_max"));
-  file.write(group + "/love_weber_stress", tensor_rows(samples), 6);
+  file.write(group + "/love_weber_stress", tensor_rows(samples, &TriaxialSample::contact_stress), 6);
   file.set_attribute(group + "/love_weber_stress", "columns", std::string("xx yy zz xy xz yz"));
+  file.write(group + "/unbalanced_stress", tensor_rows(samples, &TriaxialSample::unbalanced_stress), 6);
+  file.set_attribute(group + "/unbalanced_stress", "columns", std::string("xx yy zz xy xz yz"));
   file.write(group + "/porosity", column(samples, [](const TriaxialSample& x) { return x.porosity; }));
   file.write(group + "/coordination_number",
              column(samples, [](const TriaxialSample& x) { return x.coordination_number; }));
@@ -56,15 +76,40 @@ std::string number(double value) {
 }  // namespace
 
 double wall_contact_stress_mismatch(const TriaxialResult& result) {
-  double worst = 0.0;
+  return worst_over_shear(result, [](const TriaxialSample& x, int axis) {
+    return std::abs(x.contact_stress(axis, axis) / axis_wall_stress(x, axis) - 1.0);
+  });
+}
+
+Eigen::Vector3d wall_contact_stress_offset(const TriaxialResult& result) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
   for (const TriaxialSample& x : result.shear) {
-    if (x.axial_strain <= 1e-3) continue;  // the platens' start, as for the lateral stress
-    for (int axis = 0; axis < 3; ++axis) {
-      const double wall = 0.5 * (x.wall_stress[2 * axis] + x.wall_stress[2 * axis + 1]);
-      worst = std::max(worst, std::abs(x.contact_stress(axis, axis) / wall - 1.0));
-    }
+    if (x.axial_strain <= 1e-3) continue;
+    for (int axis = 0; axis < 3; ++axis) sum[axis] += x.contact_stress(axis, axis) / axis_wall_stress(x, axis) - 1.0;
+    ++n;
   }
+  return n > 0 ? Eigen::Vector3d(sum / n) : sum;
+}
+
+double unbalanced_stress_share(const TriaxialResult& result) {
+  return worst_over_shear(result, [](const TriaxialSample& x, int axis) {
+    return std::abs(x.unbalanced_stress(axis, axis) / axis_wall_stress(x, axis));
+  });
+}
+
+double static_wall_contact_stress_mismatch(const TriaxialResult& result) {
+  double worst = 0.0;
+  for (int axis = 0; axis < 3; ++axis)
+    worst = std::max(worst, std::abs(result.rest.contact_stress(axis, axis) / axis_wall_stress(result.rest, axis) - 1.0));
   return worst;
+}
+
+double stress_balance_residual(const TriaxialResult& result) {
+  return worst_over_shear(result, [](const TriaxialSample& x, int axis) {
+    const double wall = axis_wall_stress(x, axis);
+    return std::abs((x.contact_stress(axis, axis) - x.unbalanced_stress(axis, axis)) / wall - 1.0);
+  });
 }
 
 std::string triaxial_summary_json(const TriaxialResult& r, const TriaxialSettings& s) {
@@ -100,6 +145,23 @@ std::string triaxial_summary_json(const TriaxialResult& r, const TriaxialSetting
   field("lateral_stress_error", number(r.lateral_stress_error));
   field("lateral_wall_stress_error", number(r.lateral_wall_error));
   field("wall_vs_contact_stress_error", number(wall_contact_stress_mismatch(r)));
+  const Eigen::Vector3d offset = wall_contact_stress_offset(r);
+  field("wall_vs_contact_stress_mean_offset",
+        "[" + number(offset.x()) + ", " + number(offset.y()) + ", " + number(offset.z()) + "]");
+  field("unbalanced_stress_share", number(unbalanced_stress_share(r)));
+  field("stress_balance_residual", number(stress_balance_residual(r)));
+  if (s.rest_after_shear) {
+    field("rest_after_shear_reached", r.rest_reached ? "true" : "false");
+    field("rest_after_shear_axial_strain", number(r.rest.axial_strain));
+    field("rest_after_shear_unbalanced_force", number(r.rest.unbalanced_force));
+    field("rest_after_shear_wall_stress_Pa", "[" + number(axis_wall_stress(r.rest, 0)) + ", " +
+                                                 number(axis_wall_stress(r.rest, 1)) + ", " +
+                                                 number(axis_wall_stress(r.rest, 2)) + "]");
+    field("rest_after_shear_love_weber_stress_Pa", "[" + number(r.rest.contact_stress(0, 0)) + ", " +
+                                                       number(r.rest.contact_stress(1, 1)) + ", " +
+                                                       number(r.rest.contact_stress(2, 2)) + "]");
+    field("static_wall_vs_contact_stress_error", number(static_wall_contact_stress_mismatch(r)));
+  }
   field("micro_parameters",
         "{\"particle_modulus_Pa\": " + number(s.soil.particle_modulus) + ", \"stiffness_ratio\": " +
             number(s.soil.stiffness_ratio) + ", \"friction_angle_deg\": " + number(s.soil.friction_angle_deg) +

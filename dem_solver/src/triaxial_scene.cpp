@@ -200,8 +200,10 @@ class TriaxialRun {
     out.time = simulation_->time();
     out.axial_strain = axial_strain;
     out.volumetric_strain = volumetric_strain;
-    for (int face = 0; face < TriaxialCell::n_faces; ++face) out.wall_stress[face] = cell_->wall_stress(face);
-    out.contact_stress = cell_->contact_stress();
+    const TriaxialCell::StressBalance balance = cell_->stress_balance();
+    out.wall_stress = balance.wall;
+    out.contact_stress = balance.contact;
+    out.unbalanced_stress = balance.unbalanced;
     out.porosity = porosity();
     out.unbalanced_force = simulation_->unbalanced_force_ratio();
     out.coordination_number = 2.0 * simulation_->n_pair_contacts() / result_.n_particles;
@@ -243,9 +245,11 @@ class TriaxialRun {
     finish_stage("radius expansion", steps, start);
   }
 
-  double max_wall_error() const {
+  /// Largest relative miss of the confining stress over the faces
+  /// [0, n_faces): all six, or the four lateral ones (n_faces = 4).
+  double max_wall_error(int n_faces = TriaxialCell::n_faces) const {
     double error = 0.0;
-    for (int face = 0; face < TriaxialCell::n_faces; ++face)
+    for (int face = 0; face < n_faces; ++face)
       error = std::max(error, std::abs(cell_->wall_stress(face) / s_.confining_stress - 1.0));
     return error;
   }
@@ -253,25 +257,30 @@ class TriaxialRun {
   /// Speed of each platen for an engineering axial strain rate.
   double platen_speed(double strain_rate) const { return 0.5 * strain_rate * cell_->dimensions().z(); }
 
-  /// Servo all six walls to the confining stress until they hold it and the
+  /// Servo the walls to the confining stress until they hold it and the
   /// sample is at rest (checked over three successive windows, so that a
   /// passing instant does not count), or the step budget is spent. Returns
-  /// whether it got there.
-  bool servo_to_rest(std::int64_t& steps, std::int64_t budget) {
+  /// whether it got there. All six walls, or (`hold_platens`) the four
+  /// lateral ones with the platens held where they are; samples go to
+  /// `record` (none if null).
+  bool servo_to_rest(std::int64_t& steps, std::int64_t budget, bool hold_platens = false,
+                     std::vector<TriaxialSample>* record = nullptr) {
     const StressServoSettings servo{s_.confining_stress, s_.servo_gain,
                                     s_.servo_speed_factor * platen_speed(s_.preparation_strain_rate)};
+    const int n_servo = hold_platens ? TriaxialCell::z_min : TriaxialCell::n_faces;
+    for (int face = n_servo; face < TriaxialCell::n_faces; ++face) cell_->drive(face, 0.0);
     constexpr int check_every = 200;
     int n_good_checks = 0;
     const std::int64_t end = steps + budget;
     while (steps < end) {
-      for (int face = 0; face < TriaxialCell::n_faces; ++face)
+      for (int face = 0; face < n_servo; ++face)
         cell_->servo(face, servo, mean_wall_stiffness_, s_.servo_integral_time, s_.servo_follow_boundary);
       simulation_->step();
       if (++steps % check_every != 0) continue;
-      const bool good = max_wall_error() < s_.consolidation_tolerance &&
+      const bool good = max_wall_error(n_servo) < s_.consolidation_tolerance &&
                         simulation_->unbalanced_force_ratio() < s_.rest_unbalanced_force;
       n_good_checks = good ? n_good_checks + 1 : 0;
-      if (steps % (10 * check_every) == 0) result_.consolidation.push_back(sample(0.0, 0.0));
+      if (record != nullptr && steps % (10 * check_every) == 0) record->push_back(sample(0.0, 0.0));
       if (n_good_checks >= 3) break;
     }
     for (int face = 0; face < TriaxialCell::n_faces; ++face) cell_->drive(face, 0.0);
@@ -315,7 +324,8 @@ class TriaxialRun {
     double n_inner = 0.0;
     while (true) {
       simulation_->materials().set_pair(soil_, soil_, soil_pair(s_.soil, friction, s_.compaction_rolling));
-      if (!servo_to_rest(steps, s_.max_consolidation_steps)) fail_consolidation("compaction", steps);
+      if (!servo_to_rest(steps, s_.max_consolidation_steps, false, &result_.consolidation))
+        fail_consolidation("compaction", steps);
       n_inner = inner_porosity();
       ++round;
       say(format("triaxial: compaction at micro friction %.2f deg: porosity %.4f (interior %.4f)", friction,
@@ -355,7 +365,7 @@ class TriaxialRun {
     const auto start = Clock::now();
     simulation_->materials().set_pair(soil_, soil_, soil_pair(s_.soil, s_.soil.friction_angle_deg, true));
     std::int64_t steps = 0;
-    const bool reached = servo_to_rest(steps, s_.max_consolidation_steps);
+    const bool reached = servo_to_rest(steps, s_.max_consolidation_steps, false, &result_.consolidation);
     result_.isotropic_error = max_wall_error();
     result_.initial_porosity = porosity();
     result_.initial_inner_porosity = inner_porosity();
@@ -402,6 +412,26 @@ class TriaxialRun {
     }
     finish_stage("drained compression", steps, start);
     collect_curves();
+    if (s_.rest_after_shear) rest_after_shear(height0, volume0);
+  }
+
+  /// After the compression: the platens held, the lateral walls still at the
+  /// confining stress, until the sample is at rest. The only state in which
+  /// the wall stresses must equal the contacts' Love–Weber stress (no
+  /// unbalanced forces, TriaxialCell::StressBalance), here with the sheared
+  /// sample's anisotropic stress (σ1/σ3 of about 4), which the isotropic
+  /// state at the end of consolidation cannot test.
+  void rest_after_shear(double height0, double volume0) {
+    const auto start = Clock::now();
+    std::int64_t steps = 0;
+    result_.rest_reached = servo_to_rest(steps, s_.max_consolidation_steps, true);
+    const double strain = 1.0 - cell_->dimensions().z() / height0;
+    result_.rest = sample(strain, 1.0 - cell_->volume() / volume0);
+    finish_stage("rest after compression", steps, start);
+    if (!result_.rest_reached)
+      say(format("triaxial: warning: the sample did not come to rest after the compression in %.0f steps "
+                 "(unbalanced force %.3f)",
+                 static_cast<double>(steps), simulation_->unbalanced_force_ratio()));
   }
 
   void collect_curves() {

@@ -2,7 +2,8 @@
 // (about 300 particles, 1 % axial strain, a few seconds): the servo reaches
 // and holds the isotropic state, holds the lateral stress during the
 // compression, and the stress the walls carry equals the average stress of
-// the contacts inside (Love–Weber), as it must in quasi-static equilibrium.
+// the contacts inside (Love–Weber): exactly once the unbalanced forces are
+// counted, and within 3 % at rest.
 #include "fdcosim/dem/triaxial_case.hpp"
 #include "fdcosim/dem/triaxial_output.hpp"
 #include "fdcosim/dem/triaxial_scene.hpp"
@@ -73,16 +74,62 @@ TEST(TriaxialScene, HoldsTheLateralStressWithinTwoPercentDuringCompression) {
   EXPECT_GE(r.shear.back().axial_strain, 0.01);
 }
 
-TEST(TriaxialScene, WallStressEqualsTheContactStressWithinThreePercent) {
-  // Love–Weber over all contacts (sphere–sphere and sphere–wall) equals the
-  // boundary traction exactly in static equilibrium; what is left is the
-  // particles' inertia under a 0.5 /s strain rate and the one-step lag
-  // between wall forces and positions: 3 % (the issue's criterion).
+TEST(TriaxialScene, ContactStressIsTheWallStressPlusTheUnbalancedForcesAtEveryInstant) {
+  // The measure itself. Summing f ⊗ l over every contact (sphere–sphere and
+  // sphere–wall, branch to the contact point) and regrouping by body gives
+  // exactly σ_LW,ii = σ_wall,i + (1/V) Σ_p F_p,i (x_p − x̄)_i over the cell
+  // volume V (triaxial_cell.hpp), whatever the sample does. So the residual
+  // is rounding plus the few pairs that separated within the step (their
+  // force at its start was one step's approach times K_N): 1.6e-4 measured
+  // here, 3.4e-4 on 3000 particles over 15 %. Each of these wrong measures
+  // fails it (tried): the contacts of one wall left out (8 % off), the
+  // tangential force with the wrong sign (136 %), a volume 3 % off (3 %),
+  // the forces of the step with the positions after it instead of before
+  // (0.27 % at the start of the compression, where the platens' speed is
+  // new to the sample).
+  const TriaxialResult& r = tiny_result();
+  EXPECT_LT(stress_balance_residual(r), 1e-3);
+  for (const TriaxialSample& x : r.shear)
+    for (int axis = 0; axis < 3; ++axis) {
+      const double wall = 0.5 * (x.wall_stress[2 * axis] + x.wall_stress[2 * axis + 1]);
+      ASSERT_NEAR(x.contact_stress(axis, axis) - x.unbalanced_stress(axis, axis), wall, 1e-3 * wall)
+          << "axis " << axis << " at axial strain " << x.axial_strain;
+    }
+}
+
+TEST(TriaxialScene, WallStressEqualsTheContactStressWithinThreePercentAtRest) {
+  // The physical statement: in static equilibrium the unbalanced forces
+  // vanish and the walls carry the Love–Weber stress of the contacts. Two
+  // static states: the isotropic one at the end of consolidation and the
+  // sheared one (σ1 several times σ3) after the platens stopped at the
+  // final strain and the sample came to rest. "At rest" is an unbalanced
+  // force ratio below 0.01, which leaves a share of the stress in the
+  // unbalanced forces of well under 1 % (0.4 % measured on 3000 particles
+  // at 15 %); 3 % is the issue's tolerance.
+  const TriaxialResult& r = tiny_result();
+  ASSERT_TRUE(r.rest_reached);
+  EXPECT_GT(r.rest.wall_stress.tail<2>().mean(), 2 * 25e3);  // the anisotropic state, not the isotropic one
+  EXPECT_LT(static_wall_contact_stress_mismatch(r), 0.03);
+  const TriaxialSample& consolidated = r.consolidation.back();
+  for (int axis = 0; axis < 3; ++axis) {
+    const double wall = 0.5 * (consolidated.wall_stress[2 * axis] + consolidated.wall_stress[2 * axis + 1]);
+    EXPECT_NEAR(consolidated.contact_stress(axis, axis) / wall, 1.0, 0.03) << axis;
+  }
+}
+
+TEST(TriaxialScene, WallStressFollowsTheContactStressWithinThreePercentDuringCompression) {
+  // While the platens move the particles are not in equilibrium, and the
+  // walls carry the contact stress less the unbalanced term: the inertia of
+  // the slip events and the local damping's drag, which opposes the mean
+  // motion, so the contacts must push the dilating sample outwards (contact
+  // stress above the lateral wall stress) and hold back the inflowing axial
+  // one (below the platens'). On this tiny sample, 1 % strain before any
+  // slip event, that term stays within 3 % (1.2 % measured); on 3000
+  // particles over 15 % it reaches 6 % in the slip events after the peak,
+  // where the sample is not quasi-static (cases/triaxial_frs/README.md).
   const TriaxialResult& r = tiny_result();
   EXPECT_LT(wall_contact_stress_mismatch(r), 0.03);
-  const TriaxialSample& consolidated = r.consolidation.back();
-  for (int axis = 0; axis < 3; ++axis)
-    EXPECT_NEAR(consolidated.contact_stress(axis, axis) / 25e3, 1.0, 0.03) << axis;
+  EXPECT_LT(unbalanced_stress_share(r), 0.03);
 }
 
 TEST(TriaxialScene, WritesTheSummaryAndHistories) {
@@ -93,7 +140,8 @@ TEST(TriaxialScene, WritesTheSummaryAndHistories) {
   std::ifstream json(folder / "summary.json");
   const std::string text((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
   for (const char* key : {"peak_friction_angle_deg", "youngs_modulus_Pa", "poisson_ratio", "dilation_angle_deg",
-                          "residual_friction_angle_deg", "wall_time_s"})
+                          "residual_friction_angle_deg", "wall_time_s", "static_wall_vs_contact_stress_error",
+                          "stress_balance_residual"})
     EXPECT_NE(text.find(key), std::string::npos) << key;
   std::filesystem::remove_all(folder);
 }
@@ -112,6 +160,7 @@ confining_stress = 50e3
 compaction_friction = 50.0
 compaction_rolling = false
 servo_follow_boundary = false
+rest_after_shear = false
 )", "case.toml");
   const TriaxialSettings s = read_triaxial_settings(file.root().section("dem"));
   EXPECT_EQ(s.soil.particle_modulus, 3e8);
@@ -122,6 +171,7 @@ servo_follow_boundary = false
   EXPECT_EQ(s.compaction_friction_deg, 50.0);
   EXPECT_FALSE(s.compaction_rolling);
   EXPECT_FALSE(s.servo_follow_boundary);
+  EXPECT_FALSE(s.rest_after_shear);
   const auto misspelt = casefile::CaseFile::parse("[dem]\nscene = \"triaxial\"\n[dem.triaxial]\nconfinig_stress = 1.0\n",
                                                   "case.toml");
   EXPECT_THROW(read_triaxial_settings(misspelt.root().section("dem")), casefile::CaseError);

@@ -80,11 +80,35 @@ class TriaxialCell {
   /// clears its servo's integral term.
   void drive(int face, double speed);
 
-  /// Love–Weber average stress over the cell volume (compression positive):
-  /// the sphere–sphere contacts of the last step plus each particle's
-  /// contact with the walls (frictionless: force F = K_N (r − d) along the
-  /// wall normal, branch to the contact point).
-  Eigen::Matrix3d contact_stress() const;
+  /// The stress balance of the cell at the instant the forces of the last
+  /// step were evaluated (positions x(t) = x(t+dt) − dt v(t+dt/2) and wall
+  /// planes rolled back by one step: the forces of a step belong to the
+  /// configuration at its start, so mixing them with the moved positions and
+  /// walls would compare two instants).
+  ///
+  /// Summing f ⊗ l over every contact and regrouping the terms by body
+  /// (stress_measure.hpp) gives, exactly,
+  ///   V σ_LW = Σ_walls Σ_contacts f ⊗ (x_c − x̄) + Σ_p F_p ⊗ (x_p − x̄),
+  /// with F_p the net contact force on particle p and x̄ the cell centre. On
+  /// the diagonal the wall term is the mean stress of the two walls of that
+  /// axis times V, so σ_LW,ii = (σ_wall,i− + σ_wall,i+)/2 + σ_unbalanced,ii: the contact stress
+  /// equals the wall stress when every particle is in equilibrium, and the
+  /// difference is the moment of the unbalanced forces (the particles'
+  /// inertia, with the local damping's share), which is measured here too.
+  struct StressBalance {
+    /// Love–Weber average over the cell volume, compression positive: the
+    /// sphere–sphere contacts plus each particle's contact with the walls
+    /// (frictionless: F = K_N (r − d) along the wall normal, branch to the
+    /// contact point on the plane).
+    Eigen::Matrix3d contact = Eigen::Matrix3d::Zero();
+    /// (1/V) Σ_p F_p ⊗ (x_p − x̄), symmetric part: zero in static equilibrium.
+    Eigen::Matrix3d unbalanced = Eigen::Matrix3d::Zero();
+    /// Normal stress of each face (x−, x+, y−, y+, z−, z+): the wall's force
+    /// of the step over the face area of the same instant.
+    Eigen::Matrix<double, 6, 1> wall = Eigen::Matrix<double, 6, 1>::Zero();
+  };
+  StressBalance stress_balance() const;
+  Eigen::Matrix3d contact_stress() const { return stress_balance().contact; }
 
  private:
   PlanarWall& wall(int face) const { return *walls_[face]; }

@@ -107,6 +107,10 @@ struct TriaxialSettings {
   double servo_speed_factor = 4.0;
   double preparation_strain_rate = 0.5;  // 1/s
   double record_strain_interval = 5e-5;
+  /// After the compression, hold the platens and let the sample come to rest
+  /// (lateral walls still servoed): the static state in which the wall
+  /// stresses must equal the Love–Weber stress of the contacts.
+  bool rest_after_shear = true;
   int threads = 0;
   std::uint64_t seed = 1;
 };
@@ -116,8 +120,12 @@ struct TriaxialSample {
   double time = 0.0;
   double axial_strain = 0.0;       // from the start of the shear
   double volumetric_strain = 0.0;  // from the start of the shear
+  // The stresses at the instant the step's forces were evaluated
+  // (TriaxialCell::StressBalance): diagonal of contact_stress = mean of the
+  // axis' two wall stresses + diagonal of unbalanced_stress, exactly.
   Eigen::Matrix<double, 6, 1> wall_stress;  // faces x−, x+, y−, y+, z−, z+ (Pa)
-  Eigen::Matrix3d contact_stress;           // Love–Weber, Pa
+  Eigen::Matrix3d contact_stress;           // Love–Weber, all contacts, cell volume, Pa
+  Eigen::Matrix3d unbalanced_stress;        // (1/V) Σ F_p ⊗ (x_p − x̄), Pa
   double porosity = 0.0;
   double unbalanced_force = 0.0;
   double coordination_number = 0.0;
@@ -157,6 +165,10 @@ struct TriaxialResult {
   /// strain (the servo's start).
   double lateral_stress_error = 0.0;
   double lateral_wall_error = 0.0;
+  /// The sample at rest after the compression (rest_after_shear), and
+  /// whether it got there within max_consolidation_steps.
+  TriaxialSample rest;
+  bool rest_reached = false;
 };
 
 /// Progress lines ("stage: ...") for the user.
