@@ -86,7 +86,7 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     std::cout << "no [dem.packing] file: generating the packing first" << std::endl;
     SceneModel generated = generate_scene_packing(settings, out / "packing",
                                                   [](const std::string& line) { std::cout << line << std::endl; });
-    packing = packing_of(generated.simulation->particles(), generated.box->box());
+    packing = packing_of(generated);
   }
   (void)file;
   CoupledSoil soil(settings, packing);

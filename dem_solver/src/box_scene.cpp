@@ -41,7 +41,11 @@ BoxScene::BoxScene(Simulation& simulation, const BoxSceneSettings& settings)
     servo_ = static_cast<ServoWall*>(&simulation.add_boundary(
         std::make_unique<ServoWall>("top", upper, -Vec3::UnitZ(), m, area, *settings.servo_top)));
     top_ = servo_;
+    if (settings.top_node_spacing > 0.0) {
+      servo_->make_flexible({b.lower[0], b.lower[1]}, {b.upper[0], b.upper[1]}, settings.top_node_spacing);
+    }
   } else {
+    if (settings.top_node_spacing > 0.0) throw std::invalid_argument("box: a flexible top wall needs the servo");
     top_ = add("top", upper, -Vec3::UnitZ());
   }
   if (settings.pipe) {

@@ -119,6 +119,7 @@ void save_packing(const Packing& packing, const std::filesystem::path& path) {
     file.write("/packing/box_upper",
                std::vector<double>(packing.box->upper.begin(), packing.box->upper.end()));
   }
+  if (!packing.top_membrane_offsets.empty()) file.write("/packing/top_membrane_offsets", packing.top_membrane_offsets);
 }
 
 Packing load_packing(const std::filesystem::path& path) {
@@ -142,6 +143,9 @@ Packing load_packing(const std::filesystem::path& path) {
       throw PackingFileError(path.string() + ": box corners must have 3 values");
     }
     packing.box = Box{{lower[0], lower[1], lower[2]}, {upper[0], upper[1], upper[2]}};
+  }
+  if (file.exists("/packing/top_membrane_offsets")) {
+    packing.top_membrane_offsets = file.read_doubles("/packing/top_membrane_offsets");
   }
   return packing;
 }

@@ -17,8 +17,18 @@ PlanarWall::PlanarWall(std::string name, const Vec3& point, const Vec3& normal,
   normal_ = normal / length;
 }
 
+void PlanarWall::make_flexible(std::array<double, 2> lower, std::array<double, 2> upper, double spacing) {
+  int axis = -1;
+  for (int a = 0; a < 3; ++a)
+    if (std::abs(normal_[a]) == 1.0) axis = a;
+  if (axis < 0) throw std::invalid_argument("PlanarWall '" + name_ + "': only an axis-aligned wall can be flexible");
+  in_plane_axes_ = axis == 0 ? std::array<int, 2>{1, 2} : axis == 1 ? std::array<int, 2>{0, 2} : std::array<int, 2>{0, 1};
+  membrane_.emplace(lower, upper, spacing);
+}
+
 double PlanarWall::displacement_since_rebuild() const {
-  return std::abs((point_ - point_at_rebuild_).dot(normal_));
+  const double plane_shift = (point_ - point_at_rebuild_).dot(normal_);
+  return membrane_ ? membrane_->max_node_motion(plane_shift) : std::abs(plane_shift);
 }
 
 // Candidates: particles whose surface is within the skin of the plane. The
@@ -35,8 +45,10 @@ void PlanarWall::on_rebuild(const RebuildContext& context) {
   }
   candidates_.clear();
   const ParticleStore& p = context.particles;
+  // A membrane reaches at most its largest offset into the packing.
+  const double reach = context.skin + (membrane_ ? std::max(0.0, membrane_->max_offset()) : 0.0);
   for (std::size_t i = 0; i < p.size(); ++i)
-    if ((p.position[i] - point_).dot(normal_) < p.radius[i] + context.skin)
+    if ((p.position[i] - point_).dot(normal_) < p.radius[i] + reach)
       candidates_.push_back(static_cast<std::uint32_t>(i));
   history_.assign(candidates_.size(), ContactHistory{});
   for (std::size_t k = 0; k < previous_slots_.size(); ++k) {
@@ -45,6 +57,7 @@ void PlanarWall::on_rebuild(const RebuildContext& context) {
       history_[static_cast<std::size_t>(it - candidates_.begin())] = previous_history_[k];
   }
   point_at_rebuild_ = point_;
+  if (membrane_) membrane_->mark_rebuild();
 }
 
 void PlanarWall::add_contact_forces(ParticleStore& particles, const StepContext& context) {
@@ -66,10 +79,22 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
   const double wall_young = materials.material(material_).young_modulus;
   force_.setZero();
   n_contacts_ = 0;
+  if (membrane_) membrane_->clear_loads();
   for (std::size_t k = 0; k < candidates_.size(); ++k) {
     const std::uint32_t i = candidates_[k];
     const double r = particles.radius[i];
-    const double distance = (particles.position[i] - point_).dot(normal_);
+    // A flexible wall: the surface lies h(x) further in, and moves at the
+    // plane's velocity plus the nodes' speed along the normal.
+    WallMembrane::Weights weights;
+    double offset = 0.0;
+    Vec3 surface_velocity = velocity_;
+    if (membrane_) {
+      const Vec3& x = particles.position[i];
+      weights = membrane_->weights(x[in_plane_axes_[0]], x[in_plane_axes_[1]]);
+      offset = membrane_->offset_at(weights);
+      surface_velocity += membrane_->speed_at(weights) * normal_;
+    }
+    const double distance = (particles.position[i] - point_).dot(normal_) - offset;
     ContactHistory& h = history_[k];
     const double overlap = r - distance;  // eq. 1 with the wall as body 1
     const PairProperties& pair = materials.pair(particles.material[i], material_);
@@ -79,7 +104,7 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
     };
     auto kinematics = [&]() {
       return sphere_boundary_kinematics(normal_, normal_, overlap, r, particles.velocity[i],
-                                        particles.angular_velocity[i], velocity_, Vec3::Zero(),
+                                        particles.angular_velocity[i], surface_velocity, Vec3::Zero(),
                                         context.dt);
     };
     if (overlap <= 0.0) {
@@ -110,6 +135,7 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
     particles.force[i] -= response.force_on_1;
     particles.torque[i] += arm * normal_.cross(response.force_on_1) + response.couple_on_2;
     force_ += response.force_on_1;
+    if (membrane_) membrane_->deposit(weights, -response.force_on_1.dot(normal_), stiffness.normal);
     if (context.energy != nullptr) {
       const ContactElasticEnergy held = contact_elastic_energy(stiffness, overlap, h);
       EnergyLedger& e = *context.energy;
@@ -119,13 +145,14 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
       e.friction_dissipated += response.friction_dissipation;
       e.rolling_dissipated += response.rolling_dissipation;
       // work of the wall's motion on the particle
-      e.boundary_work += context.dt * (-response.force_on_1).dot(velocity_);
+      e.boundary_work += context.dt * (-response.force_on_1).dot(surface_velocity);
     }
   }
 }
 
 void PlanarWall::advance(const ParticleStore& /*particles*/, const StepContext& context) {
   point_ += context.dt * velocity_;
+  if (membrane_) point_ += membrane_->advance(context.dt) * normal_;  // the plane keeps the mean
 }
 
 std::size_t PlanarWall::memory_bytes() const {

@@ -250,6 +250,13 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
     s.servo.gain = box->number("servo_gain", s.servo.gain, cf::between(1e-4, 1.0),
                                "fraction of the Newton step per step (servo_control.hpp)");
     s.servo.max_speed = box->number("servo_max_speed", 0.5, cf::positive(), "servo wall speed cap, m/s");
+    const bool flexible_top =
+        box->text("top_wall", "rigid", {"rigid", "flexible"},
+                  "the servo top wall: one rigid plate holding the mean surcharge, or a membrane whose nodes each "
+                  "hold it, as the sand it replaces would (wall_membrane.hpp)") == "flexible";
+    const double spacing = box->number("top_node_spacing", 0.25, cf::positive(),
+                                       "distance between the flexible top wall's nodes, m (several grains)");
+    s.top_node_spacing = flexible_top ? spacing : 0.0;
     box->finish();
   } else {
     s.servo.max_speed = 0.5;
@@ -340,6 +347,7 @@ SceneModel make_scene_model(const SceneSettings& s, const Packing& packing, bool
   b.box = box.value_or(s.box);
   b.wall_material = model.materials.wall;
   b.servo_top = s.servo;
+  b.top_node_spacing = s.top_node_spacing;
   // The packing stage (rigid pipe) always has fixed sides; the choice is the pull's.
   b.stress_controlled_sides = !rigid_pipe && s.stress_controlled_sides;
   b.side_servo = s.servo;
@@ -347,7 +355,27 @@ SceneModel make_scene_model(const SceneSettings& s, const Packing& packing, bool
     b.pipe = PipeSurfaceSettings{s.pipe_region(), s.pipe_n_around, s.pipe_n_along, model.materials.interface};
   }
   model.box = std::make_unique<BoxScene>(*model.simulation, b);
+  // A packing left under a flexible top wall: the wall goes back where the
+  // grains are (a flat wall at the mean height would cut into the high spots).
+  if (!packing.top_membrane_offsets.empty()) {
+    WallMembrane* membrane = model.box->top().membrane();
+    if (membrane == nullptr || membrane->n_nodes() != packing.top_membrane_offsets.size()) {
+      throw std::invalid_argument(
+          "dem.box.top_wall: the packing was left under a flexible top wall of " +
+          std::to_string(packing.top_membrane_offsets.size()) + " nodes, but the case has " +
+          (membrane == nullptr ? std::string("a rigid one") : std::to_string(membrane->n_nodes()) + " nodes") +
+          "; use the same top_wall and top_node_spacing as the stage that made it");
+    }
+    membrane->restore(packing.top_membrane_offsets,
+                      std::vector<double>(packing.top_membrane_offsets.size(), 0.0));
+  }
   return model;
+}
+
+Packing packing_of(const SceneModel& model) {
+  Packing packing = packing_of(model.simulation->particles(), model.box->box());
+  if (const WallMembrane* membrane = model.box->top().membrane()) packing.top_membrane_offsets = membrane->offsets();
+  return packing;
 }
 
 SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem::path& out,
@@ -377,7 +405,7 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
                      write_stage(stages, r);
                      log(describe(r));
                    });
-  const Packing result = packing_of(model.simulation->particles(), model.box->box());
+  const Packing result = packing_of(model);
   save_packing(result, out / "packing.h5");
   write_packing_csv(result, out / "packing.csv");
   save_state(*model.simulation, out / "state.h5");

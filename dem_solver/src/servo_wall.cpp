@@ -57,7 +57,25 @@ double ServoWall::mean_contact_stiffness(const ParticleStore& particles,
 
 void ServoWall::advance(const ParticleStore& particles, const StepContext& context) {
   PlanarWall::advance(particles, context);
-  if (mode_ != Mode::stress) return;
+  WallMembrane* nodes = membrane();
+  if (mode_ != Mode::stress) {
+    if (nodes != nullptr) nodes->set_speeds_to_zero();  // driven: the membrane moves as one plate
+    return;
+  }
+  if (nodes != nullptr) {
+    // Each node holds the target stress over the area its hat function
+    // carries, with the same Newton step as the plate (servo_control.hpp).
+    // Its stiffness Σ w K_N bounds the force a unit node motion meets
+    // (Σ w² K_N) plus what its neighbours feel (Σ w w' K_N), so all nodes
+    // stepping at once still never overshoot (Gershgorin: the row sums of the
+    // node stiffness matrix are these stiffnesses).
+    set_velocity(Vec3::Zero());
+    for (std::size_t k = 0; k < nodes->n_nodes(); ++k) {
+      nodes->set_speed(k, servo_wall_speed(settings_, nodes->node_force(k), area_ * nodes->area_fraction(k),
+                                           nodes->node_stiffness(k), context.dt));
+    }
+    return;
+  }
   const double k_wall =
       static_cast<double>(n_contacts()) * mean_contact_stiffness(particles, *context.materials);
   set_velocity(servo_wall_speed(settings_, normal_force(), area_, k_wall, context.dt) * normal());

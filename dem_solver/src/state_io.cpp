@@ -161,6 +161,10 @@ void save_servo(Hdf5File& file, const std::string& group, ServoWall& wall) {
   file.write(group + "/servo", std::vector<double>{wall.settings().target_stress, wall.settings().gain,
                                                    wall.settings().max_speed, wall.area(),
                                                    wall.speed()});
+  if (const WallMembrane* nodes = wall.membrane()) {
+    file.write(group + "/membrane_offsets", nodes->offsets());
+    file.write(group + "/membrane_speeds", nodes->speeds());
+  }
 }
 
 void load_servo(const Hdf5File& file, const std::string& group, ServoWall& wall) {
@@ -174,6 +178,18 @@ void load_servo(const Hdf5File& file, const std::string& group, ServoWall& wall)
   const auto mode = file.attribute_int64(group, "mode") == 0 ? ServoWall::Mode::stress
                                                               : ServoWall::Mode::speed;
   wall.restore(mode, v[4], settings);
+  if (WallMembrane* nodes = wall.membrane()) {
+    if (!file.exists(group + "/membrane_offsets")) {
+      throw StateFileError(file.path().string() + ": " + group +
+                           " is a rigid wall in the file but a flexible one in the case (dem.box.top_wall)");
+    }
+    try {
+      nodes->restore(file.read_doubles(group + "/membrane_offsets"), file.read_doubles(group + "/membrane_speeds"));
+    } catch (const std::invalid_argument& e) {
+      throw StateFileError(file.path().string() + ": " + group + ": " + e.what() +
+                           " (dem.box.top_node_spacing differs from the saved run)");
+    }
+  }
 }
 
 void save_surface(Hdf5File& file, const std::string& group, TriangleSurface& surface,

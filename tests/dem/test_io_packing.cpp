@@ -99,5 +99,20 @@ TEST(IoPacking, Hdf5RoundTripIsExact) {
   std::filesystem::remove(path);
 }
 
+// A packing left under a flexible top wall keeps the wall's node offsets, so
+// that the next stage starts with the wall on the grains (scenes.cpp).
+TEST(IoPacking, Hdf5KeepsTheTopMembraneOffsets) {
+  const auto path = temp_file("membrane.h5");
+  Packing original = sample_packing();
+  original.top_membrane_offsets = {1e-4, -2e-4, 3.5e-5, 0.0};
+  save_packing(original, path);
+  const Packing loaded = read_packing(path);
+  expect_identical(loaded, original);
+  EXPECT_EQ(loaded.top_membrane_offsets, original.top_membrane_offsets);
+  save_packing(sample_packing(), path);  // a flat top: none
+  EXPECT_TRUE(read_packing(path).top_membrane_offsets.empty());
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace fdcosim::dem

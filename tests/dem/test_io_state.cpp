@@ -2,7 +2,8 @@
 // from a saved state continues bitwise identically to the run that saved it
 // (same thread count), through deposition under gravity with frictional and
 // rolling contacts, a servo-controlled top wall and a moving triangulated
-// pipe, i.e. with every kind of history the DEM carries. Tolerance: none
+// pipe, i.e. with every kind of history the DEM carries, and with the top
+// wall a flexible membrane (wall_membrane.hpp), whose nodes are state too. Tolerance: none
 // (exact equality of every coordinate and velocity). Also: repeated runs are
 // identical, and a state does not load into a scene with other boundaries.
 #include "fdcosim/dem/box_scene.hpp"
@@ -25,7 +26,7 @@ struct SceneRun {
 
 // A small scene: 300 spheres falling into a box whose top wall holds 5.6 kPa,
 // around a pipe pulled along x at 5 cm/s.
-SceneRun make_run(int threads) {
+SceneRun make_run(int threads, double top_node_spacing = 0.0) {
   MaterialTable materials;
   PairProperties soil_pair;  // Table 2, rolling on
   const std::uint16_t soil = materials.add({"soil", 150e6, 2720.0}, soil_pair);
@@ -65,6 +66,7 @@ SceneRun make_run(int threads) {
   StressServoSettings servo;
   servo.max_speed = 0.3;
   box.servo_top = servo;
+  box.top_node_spacing = top_node_spacing;
   box.pipe = PipeSurfaceSettings{*cloud.pipe, 12, 4, interface};
   run.scene = std::make_unique<BoxScene>(*run.simulation, box);
   TriangleSurface& pipe = *run.scene->pipe();
@@ -90,10 +92,10 @@ void expect_identical(const Simulation& a, const Simulation& b) {
 
 class IoState : public ::testing::TestWithParam<int> {};
 
-TEST_P(IoState, RestartContinuesBitwiseIdentically) {
+void expect_restart_identical(int threads, double top_node_spacing) {
   const auto path = std::filesystem::temp_directory_path() /
                     ("fdcosim_test_state_" + std::to_string(::getpid()) + ".h5");
-  SceneRun original = make_run(GetParam());
+  SceneRun original = make_run(threads, top_node_spacing);
   // Run until spheres touch each other and the pipe, so every kind of
   // history is in the saved state.
   original.simulation->run(1000);
@@ -107,14 +109,23 @@ TEST_P(IoState, RestartContinuesBitwiseIdentically) {
   save_state(*original.simulation, path);
   original.simulation->run(600);
 
-  SceneRun restarted = make_run(GetParam());
+  SceneRun restarted = make_run(threads, top_node_spacing);
   load_state(*restarted.simulation, path);
   restarted.simulation->run(600);
   expect_identical(*original.simulation, *restarted.simulation);
   EXPECT_EQ(original.scene->top().point(), restarted.scene->top().point());
   EXPECT_EQ(original.scene->pipe()->total_force(), restarted.scene->pipe()->total_force());
+  if (top_node_spacing > 0.0) {
+    ASSERT_NE(restarted.scene->top().membrane(), nullptr);
+    EXPECT_EQ(original.scene->top().membrane()->offsets(), restarted.scene->top().membrane()->offsets());
+    EXPECT_EQ(original.scene->top().membrane()->speeds(), restarted.scene->top().membrane()->speeds());
+  }
   std::filesystem::remove(path);
 }
+
+TEST_P(IoState, RestartContinuesBitwiseIdentically) { expect_restart_identical(GetParam(), 0.0); }
+
+TEST_P(IoState, RestartWithAFlexibleTopContinuesBitwiseIdentically) { expect_restart_identical(GetParam(), 0.04); }
 
 TEST_P(IoState, RepeatedRunsAreIdentical) {
   SceneRun first = make_run(GetParam());

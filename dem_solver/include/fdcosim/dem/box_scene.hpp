@@ -29,6 +29,9 @@ struct BoxSceneSettings {
   std::uint16_t wall_material = 0;
   /// Servo-controlled top wall (stress mode) when set; a fixed wall otherwise.
   std::optional<StressServoSettings> servo_top;
+  /// > 0: the servo top wall is flexible, its nodes this far apart, each
+  /// holding the surcharge over its own area (wall_membrane.hpp); 0: a rigid plate.
+  double top_node_spacing = 0.0;
   std::optional<PipeSurfaceSettings> pipe;
   /// The two side walls across the pipe (y− and y+) as servo walls, held in
   /// place until hold_side_stresses() (then at `side_servo`'s gain and speed
@@ -57,6 +60,7 @@ class BoxScene {
   PlanarWall& bottom() { return *walls_[0]; }
   PlanarWall& wall(int k) { return *walls_[k]; }  ///< 0 bottom, 1..4 sides x−, x+, y−, y+
   PlanarWall& top() { return *top_; }
+  const PlanarWall& top() const { return *top_; }
   ServoWall* servo_top() { return servo_; }
   /// From now on the y side walls hold the normal stress they carry now
   /// instead of their position (stress_controlled_sides); returns the two

@@ -6,7 +6,10 @@
 // - YADE `export.text` files: `#format x_y_z_r` then `x y z r` separated by
 //   blanks (further columns, e.g. YADE's material id, are ignored).
 // - HDF5 (`save_packing` / `load_packing`): datasets /packing/positions (N×3),
-//   /packing/radii (N) and the box as attributes.
+//   /packing/radii (N) and the box as attributes; a packing left under a
+//   flexible top wall also keeps that wall's node offsets
+//   (/packing/top_membrane_offsets), so that a later stage puts the wall
+//   back where the grains are instead of flat across them.
 #pragma once
 
 #include <array>
@@ -32,6 +35,9 @@ struct Packing {
   std::vector<std::array<double, 3>> positions;
   std::vector<double> radii;
   std::optional<Box> box;
+  /// Node offsets (m, downwards from box.upper.z) of the flexible top wall
+  /// the packing was left under (wall_membrane.hpp); empty: a flat top.
+  std::vector<double> top_membrane_offsets;
 
   std::size_t size() const { return radii.size(); }
   void add(const std::array<double, 3>& position, double radius) {

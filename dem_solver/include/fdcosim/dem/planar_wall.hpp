@@ -9,10 +9,19 @@
 // d = (x − p)·n < r; Δ = r − d (eq. 1 with the wall as body 1). A centre
 // found behind the plane (d < 0) has tunnelled: it is counted, reported once
 // on stderr, and kept in contact (it is pushed back out, never lost).
+//
+// An axis-aligned wall can be made flexible (make_flexible): its surface is
+// then the plane plus the offsets of a WallMembrane's nodes
+// (wall_membrane.hpp), d = (x − p)·n − h(x), and each contact's normal
+// force is returned to the nodes, which a servo wall controls one by one.
 #pragma once
 
 #include <fdcosim/dem/boundary.hpp>
 #include <fdcosim/dem/contact_history.hpp>
+#include <fdcosim/dem/wall_membrane.hpp>
+
+#include <array>
+#include <optional>
 
 #include <cstdint>
 #include <string>
@@ -44,6 +53,16 @@ class PlanarWall : public Boundary {
   const Vec3& velocity() const { return velocity_; }
   /// Normal force the particles exert on the wall (along −normal), N (≥ 0 when pushed).
   double normal_force() const { return -force_.dot(normal_); }
+  /// Makes the wall a membrane with nodes about `spacing` apart over the
+  /// rectangle [lower, upper] of its two in-plane axes (the world axes other
+  /// than the normal's, in increasing order). Throws unless the normal is
+  /// along a world axis.
+  void make_flexible(std::array<double, 2> lower, std::array<double, 2> upper, double spacing);
+  /// The membrane of a flexible wall, or nullptr.
+  WallMembrane* membrane() { return membrane_ ? &*membrane_ : nullptr; }
+  const WallMembrane* membrane() const { return membrane_ ? &*membrane_ : nullptr; }
+  /// The wall's two in-plane world axes (for a membrane's coordinates).
+  const std::array<int, 2>& in_plane_axes() const { return in_plane_axes_; }
   /// Candidate slots (ascending) and their contact histories (restart files).
   const std::vector<std::uint32_t>& candidates() const { return candidates_; }
   std::vector<ContactHistory>& candidate_history() { return history_; }
@@ -65,6 +84,8 @@ class PlanarWall : public Boundary {
   std::size_t n_contacts_ = 0;
   std::size_t n_tunnelled_ = 0;
   bool tunnel_reported_ = false;
+  std::optional<WallMembrane> membrane_;
+  std::array<int, 2> in_plane_axes_{0, 1};
 };
 
 }  // namespace fdcosim::dem

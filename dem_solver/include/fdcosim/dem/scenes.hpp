@@ -57,6 +57,9 @@ struct SceneSettings {
   Box box{{0, 0, 0}, {3.85, 0.5, 0.5}};
   double surcharge = 5.6e3;  ///< Pa (§3.3: 0.35 m of sand at 16 kN/m³)
   StressServoSettings servo;
+  /// > 0: the servo top wall is a membrane with nodes this far apart
+  /// (wall_membrane.hpp), each holding the surcharge; 0: one rigid plate.
+  double top_node_spacing = 0.0;
   bool has_pipe = true;
   double pipe_radius = 0.05715;          ///< 114.3 mm OD
   std::array<double, 2> pipe_centre{0.25, 0.25};  ///< (y, z) of the axis
@@ -102,6 +105,10 @@ struct SceneModel {
 };
 SceneModel make_scene_model(const SceneSettings& settings, const Packing& packing, bool rigid_pipe,
                             const std::optional<Box>& box = std::nullopt);
+
+/// The model's spheres and box as a Packing, with the node offsets of a
+/// flexible top wall (Packing::top_membrane_offsets).
+Packing packing_of(const SceneModel& model);
 
 /// Generates the packing (staged, around the rigid pipe if any), writing
 /// packing.h5, packing.csv, state.h5 and stages.csv into out_dir; returns
