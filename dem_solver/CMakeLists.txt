@@ -11,6 +11,13 @@ target_link_libraries(fdcosim_dem PUBLIC Eigen3::Eigen PRIVATE fdcosim_hdf5)
 if(TARGET fdcosim_case)
   target_link_libraries(fdcosim_dem PUBLIC fdcosim_case)
 endif()
+# The contact kernel's block arithmetic (src/pair_lanes.hpp) vectorises only
+# when sqrt need not set errno and a floating-point operation under a
+# condition may be computed in every lane; neither changes a result.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/simulation.cpp PROPERTIES COMPILE_OPTIONS
+                              "-fno-math-errno;-fno-trapping-math")
+endif()
 if(FDCOSIM_OPENMP)
   target_link_libraries(fdcosim_dem PUBLIC OpenMP::OpenMP_CXX)
   target_compile_definitions(fdcosim_dem PUBLIC FDCOSIM_HAVE_OPENMP=1)

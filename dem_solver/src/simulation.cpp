@@ -1,7 +1,10 @@
 #include <fdcosim/dem/simulation.hpp>
 
+#include "pair_lanes.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #ifdef FDCOSIM_HAVE_OPENMP
@@ -31,6 +34,16 @@ int default_threads() {
   return omp_get_max_threads();
 #else
   return 1;
+#endif
+}
+
+// A hint to the cache (no effect on results).
+template <class T>
+inline void prefetch(const T* address) {
+#if defined(__GNUC__)
+  __builtin_prefetch(address);
+#else
+  (void)address;
 #endif
 }
 
@@ -198,6 +211,122 @@ void Simulation::compute_pair_forces(EnergyLedger* energy) {
     e ? pair_force_kernel<false, false, true>(energy) : pair_force_kernel<false, false, false>(energy);
 }
 
+namespace {
+
+// The block arithmetic (pair_lanes.hpp) is compiled for three x86-64 levels
+// and the best one the processor has is chosen when the program loads (GCC's
+// target_clones), so that a portable build computes 4 (AVX2) or 8 (AVX-512)
+// contacts per instruction where the processor can. The levels do the same
+// operations; from x86-64-v3 on, a fused multiply-add rounds once where SSE2
+// rounds twice, so the last bits of a run depend on the processor (as they do
+// between a portable and a -march=native build).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__ELF__) && \
+    !defined(__AVX512F__)
+#define FDCOSIM_DEM_TARGET_CLONES \
+  __attribute__((target_clones("default", "arch=x86-64-v3", "arch=x86-64-v4")))
+#else
+#define FDCOSIM_DEM_TARGET_CLONES
+#endif
+
+/// lanes::compute for the kernel variant 4 Rolling + 2 Twisting + Energy.
+FDCOSIM_DEM_TARGET_CLONES void compute_block(lanes::PairBlock& block,
+                                             const lanes::PairParameters& parameters, double dt,
+                                             int variant) {
+  switch (variant) {
+    case 0: lanes::compute<false, false, false>(block, parameters, dt); break;
+    case 1: lanes::compute<false, false, true>(block, parameters, dt); break;
+    case 2: lanes::compute<false, true, false>(block, parameters, dt); break;
+    case 3: lanes::compute<false, true, true>(block, parameters, dt); break;
+    case 4: lanes::compute<true, false, false>(block, parameters, dt); break;
+    case 5: lanes::compute<true, false, true>(block, parameters, dt); break;
+    case 6: lanes::compute<true, true, false>(block, parameters, dt); break;
+    default: lanes::compute<true, true, true>(block, parameters, dt); break;
+  }
+}
+
+#if defined(__GNUC__)
+#define FDCOSIM_DEM_NOINLINE __attribute__((noinline))
+#else
+#define FDCOSIM_DEM_NOINLINE
+#endif
+
+// One thread's pass over its rows: the touching pairs are collected into a
+// block of lanes::kLanes, the contact law runs on the whole block
+// (pair_lanes.hpp), and the forces are added in pair order.
+struct PairPass {
+  // the scene (read) and the sums (written)
+  const Vec3 *v, *w;
+  const double* radius;
+  const std::uint16_t* material;
+  const double* two_young;
+  const PairProperties* pair_table;
+  const double* tan_table;
+  std::size_t n_mat;
+  bool one_material;
+  double dt;
+  ContactHistory* history;
+  Vec3 *force, *torque, *halo_force, *halo_torque;
+  std::uint32_t range_end;
+  EnergyLedger energy;
+  // the block
+  lanes::PairBlock block;
+  lanes::PairParameters parameters;
+  std::uint32_t lane_pair[lanes::kLanes], lane_row[lanes::kLanes], lane_partner[lanes::kLanes];
+
+  // not inlined: the pair loop that calls it keeps its own state in registers
+  template <bool Rolling, bool Twisting, bool Energy>
+  FDCOSIM_DEM_NOINLINE void evaluate(int n_lanes) {
+    for (int e = 0; e < n_lanes; ++e) {  // gather
+      const std::uint32_t i = lane_row[e], j = lane_partner[e];
+      const Vec3 dv = v[j] - v[i];
+      block.dvx[e] = dv.x(), block.dvy[e] = dv.y(), block.dvz[e] = dv.z();
+      block.w1x[e] = w[i].x(), block.w1y[e] = w[i].y(), block.w1z[e] = w[i].z();
+      block.w2x[e] = w[j].x(), block.w2y[e] = w[j].y(), block.w2z[e] = w[j].z();
+      block.r1[e] = radius[i], block.r2[e] = radius[j];
+      block.k1[e] = two_young[material[i]] * radius[i];  // eq. 4
+      block.k2[e] = two_young[material[j]] * radius[j];
+      const ContactHistory& h = history[lane_pair[e]];
+      block.ftx[e] = h.shear_force.x(), block.fty[e] = h.shear_force.y(),
+      block.ftz[e] = h.shear_force.z();
+      block.mrx[e] = h.rolling_moment.x(), block.mry[e] = h.rolling_moment.y(),
+      block.mrz[e] = h.rolling_moment.z();
+      block.mt[e] = h.twisting_moment;
+      if (!one_material) {
+        const std::size_t pair_index = material[i] * n_mat + material[j];
+        parameters.set(e, pair_table[pair_index], tan_table[pair_index]);
+      }
+    }
+    compute_block(block, parameters, dt, 4 * Rolling + 2 * Twisting + Energy);
+    for (int e = 0; e < n_lanes; ++e) {  // scatter, in pair order
+      ContactHistory& h = history[lane_pair[e]];
+      h.shear_force = Vec3(block.ftx[e], block.fty[e], block.ftz[e]);
+      h.rolling_moment = Vec3(block.mrx[e], block.mry[e], block.mrz[e]);
+      h.twisting_moment = block.mt[e];
+      const std::uint32_t i = lane_row[e], j = lane_partner[e];
+      const Vec3 f1(block.f1x[e], block.f1y[e], block.f1z[e]);
+      force[i] += f1;
+      torque[i] += Vec3(block.t1x[e], block.t1y[e], block.t1z[e]);
+      const Vec3 tj(block.t2x[e], block.t2y[e], block.t2z[e]);
+      if (j < range_end) {
+        force[j] -= f1;
+        torque[j] += tj;
+      } else {
+        halo_force[j - range_end] -= f1;
+        halo_torque[j - range_end] += tj;
+      }
+      if constexpr (Energy) {
+        energy.elastic_normal += block.elastic_normal[e];
+        energy.elastic_tangential += block.elastic_tangential[e];
+        energy.elastic_rolling += block.elastic_rolling[e];
+        energy.friction_dissipated += block.friction_dissipation[e];
+        energy.rolling_dissipated += block.rolling_dissipation[e];
+      }
+    }
+  }
+};
+
+}  // namespace
+
 // Particle–particle forces over the half pair list. Thread t owns rows
 // [begin, end): it zeroes and sums the forces of its own particles and puts
 // the reactions on partners beyond `end` into its halo buffer, added after
@@ -223,88 +352,102 @@ void Simulation::pair_force_kernel(EnergyLedger* energy) {
   const double* tan_table = tan_table_.data();
   const std::size_t n_mat = materials_.size();
   const double dt = dt_;
+  // particles of one material (the usual soil): the pair properties of every
+  // lane are set once instead of per contact
+  const bool one_material =
+      std::all_of(particles_.material.begin(), particles_.material.end(),
+                  [&](std::uint16_t m) { return m == particles_.material.front(); });
 
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
+    PairPass pass_on_stack;  // a few KiB, per thread, no allocation
+    PairPass* pass = &pass_on_stack;
+    pass->v = v, pass->w = w, pass->radius = radius, pass->material = material;
+    pass->two_young = two_young, pass->pair_table = pair_table, pass->tan_table = tan_table;
+    pass->n_mat = n_mat, pass->one_material = one_material, pass->dt = dt;
+    pass->history = history, pass->force = force, pass->torque = torque;
+    if (one_material && !particles_.empty()) {
+      const std::size_t pair_index = particles_.material.front() * (n_mat + 1);
+      for (int e = 0; e < lanes::kLanes; ++e)
+        pass->parameters.set(e, pair_table[pair_index], tan_table[pair_index]);
+    }
+    lanes::PairBlock& block = pass->block;
     for (int t = thread_id(); t < n_ranges; t += team_size()) {
       const RowRange range = ranges[t];
       ThreadScratch& scratch = scratch_[static_cast<std::size_t>(t)];
-      Vec3* halo_force = scratch.halo_force.data();
-      Vec3* halo_torque = scratch.halo_torque.data();
       std::fill(scratch.halo_force.begin(), scratch.halo_force.end(), Vec3::Zero());
       std::fill(scratch.halo_torque.begin(), scratch.halo_torque.end(), Vec3::Zero());
-      for (std::uint32_t i = range.begin; i < range.end; ++i) {
-        force[i].setZero();
-        torque[i].setZero();
-      }
-      EnergyLedger local;
+      pass->halo_force = scratch.halo_force.data(), pass->halo_torque = scratch.halo_torque.data();
+      pass->range_end = range.end;
+      pass->energy = EnergyLedger{};
       std::size_t n_touching = 0;
+      int n_lanes = 0;
+      // Forces and torques of the range are zeroed just ahead of the rows
+      // that add to them (slots [begin, zeroed) are): zeroing them all first
+      // would push them out of the cache before they are used.
+      std::uint32_t zeroed = range.begin;
+      const std::uint32_t last_pair = row_start[range.end] > 0 ? row_start[range.end] - 1 : 0;
       for (std::uint32_t i = range.begin; i < range.end; ++i) {
-        const Vec3 xi = x[i], vi = v[i], wi = w[i];
+        const Vec3 xi = x[i];
         const double ri = radius[i];
-        const std::size_t mi = material[i];
-        Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
-        for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
+        const std::uint32_t k_end = row_start[i + 1];
+        const std::uint32_t reached =
+            std::min(range.end, std::max(i + 1, k_end > row_start[i] ? partner[k_end - 1] + 1 : 0u));
+        for (; zeroed < reached; ++zeroed) {
+          force[zeroed].setZero();
+          torque[zeroed].setZero();
+        }
+        for (std::uint32_t k = row_start[i]; k < k_end; ++k) {
           const std::uint32_t j = partner[k];
+          // what the block will read and write (gather and scatter come some
+          // 2 kLanes pairs later): the partner's motion and this pair's
+          // history, and the position and radius of a pair further on
+          prefetch(&v[j]);
+          prefetch(&w[j]);
+          prefetch(&history[k]);
+          const std::uint32_t ahead = partner[std::min(k + 2 * lanes::kLanes, last_pair)];
+          prefetch(&x[ahead]);
+          prefetch(&radius[ahead]);
           const Vec3 branch = x[j] - xi;
           const double rj = radius[j];
           const double reach = ri + rj;
           const double d2 = branch.squaredNorm();
-          const std::size_t mj = material[j];
-          const std::size_t pair_index = mi * n_mat + mj;
-          auto stiffness_of_pair = [&]() {
-            const double kn = series_stiffness(two_young[mi] * ri, two_young[mj] * rj);  // eq. 3-4
-            return contact_stiffness(pair_table[pair_index], kn, ri, rj, tan_table[pair_index]);
-          };
-          if (d2 >= reach * reach) {
-            if (touching[k]) {  // separated: the history ends (eq. 2)
-              touching[k] = 0;
-              ContactHistory& h = history[k];
-              if constexpr (Energy) {
-                const ContactResponse released = release_on_separation(
-                    sphere_sphere_kinematics(branch, std::sqrt(d2), ri, rj, vi, v[j], wi, w[j], dt),
-                    stiffness_of_pair(), h);
-                local.friction_dissipated += released.friction_dissipation;
-                local.rolling_dissipated += released.rolling_dissipation;
-              }
-              h = ContactHistory{};
+          // no branch on `touches` (pairs near contact make it unpredictable):
+          // every pair is written to the next lane, which only a touching
+          // pair keeps
+          const bool touches = d2 < reach * reach;
+          if (touching[k] && !touches) {  // separated: the history ends (eq. 2)
+            ContactHistory& h = history[k];
+            if constexpr (Energy) {
+              const std::size_t mi = material[i], mj = material[j];
+              const std::size_t pair_index = mi * n_mat + mj;
+              const double kn = series_stiffness(two_young[mi] * ri, two_young[mj] * rj);  // eq. 3-4
+              const ContactResponse released = release_on_separation(
+                  sphere_sphere_kinematics(branch, std::sqrt(d2), ri, rj, v[i], v[j], w[i], w[j], dt),
+                  contact_stiffness(pair_table[pair_index], kn, ri, rj, tan_table[pair_index]), h);
+              pass->energy.friction_dissipated += released.friction_dissipation;
+              pass->energy.rolling_dissipated += released.rolling_dissipation;
             }
-            continue;
+            h = ContactHistory{};
           }
-          ++n_touching;
-          touching[k] = 1;
-          ContactHistory& h = history[k];
-          const double distance = std::sqrt(d2);
-          const ContactKinematics kin =
-              sphere_sphere_kinematics(branch, distance, ri, rj, vi, v[j], wi, w[j], dt);
-          const ContactStiffness stiffness = stiffness_of_pair();
-          const ContactResponse response = evaluate_contact<Rolling, Twisting>(kin, stiffness, h);
-          // lever arms to the contact point in the middle of the overlap
-          const double arm_i = ri - 0.5 * kin.overlap, arm_j = rj - 0.5 * kin.overlap;
-          const Vec3 n_cross_f = kin.normal.cross(response.force_on_1);
-          fi += response.force_on_1;
-          ti += arm_i * n_cross_f - response.couple_on_2;
-          const Vec3 tj = arm_j * n_cross_f + response.couple_on_2;
-          if (j < range.end) {
-            force[j] -= response.force_on_1;
-            torque[j] += tj;
-          } else {
-            halo_force[j - range.end] -= response.force_on_1;
-            halo_torque[j - range.end] += tj;
-          }
-          if constexpr (Energy) {
-            const ContactElasticEnergy held = contact_elastic_energy(stiffness, kin.overlap, h);
-            local.elastic_normal += held.normal;
-            local.elastic_tangential += held.tangential;
-            local.elastic_rolling += held.rolling + held.twisting;
-            local.friction_dissipated += response.friction_dissipation;
-            local.rolling_dissipated += response.rolling_dissipation;
+          touching[k] = touches;
+          n_touching += touches;
+          pass->lane_pair[n_lanes] = k, pass->lane_row[n_lanes] = i, pass->lane_partner[n_lanes] = j;
+          block.bx[n_lanes] = branch.x(), block.by[n_lanes] = branch.y(),
+          block.bz[n_lanes] = branch.z(), block.d2[n_lanes] = d2;
+          n_lanes += touches;
+          if (n_lanes == lanes::kLanes) {
+            pass->evaluate<Rolling, Twisting, Energy>(n_lanes);
+            n_lanes = 0;
           }
         }
-        force[i] += fi;
-        torque[i] += ti;
       }
-      scratch.energy = local;
+      if (n_lanes > 0) pass->evaluate<Rolling, Twisting, Energy>(n_lanes);
+      for (; zeroed < range.end; ++zeroed) {  // particles without contacts
+        force[zeroed].setZero();
+        torque[zeroed].setZero();
+      }
+      scratch.energy = pass->energy;
       scratch.n_contacts = n_touching;
     }
   }
