@@ -89,6 +89,7 @@ class TriaxialRun {
     sample.packing.box = Box{{lower.x(), lower.y(), lower.z()}, {upper.x(), upper.y(), upper.z()}};
     sample.d50 = result_.d50;
     sample.compaction_friction_deg = result_.compaction_friction_deg;
+    sample.particle_modulus = s_.soil.particle_modulus;
     sample.stages = result_.stages;
     sample.wall_time = seconds_since(start);
     return sample;
@@ -100,8 +101,7 @@ class TriaxialRun {
     result_.d50 = sample.d50;
     result_.compaction_friction_deg = sample.compaction_friction_deg;
     result_.stages = sample.stages;
-    build(sample.packing, 1.0, Vec3(box.lower[0], box.lower[1], box.lower[2]),
-          Vec3(box.upper[0], box.upper[1], box.upper[2]), soil_pair(s_.soil, s_.soil.friction_angle_deg, true));
+    change_modulus(sample);
     consolidate();
     shear();
     result_.wall_time = seconds_since(start);
@@ -109,6 +109,40 @@ class TriaxialRun {
   }
 
  private:
+  /// The prepared sample in the cell, at the run's particle modulus. Its
+  /// contacts hold 25 kPa with the overlaps of the modulus it was prepared
+  /// at; rebuilt at a stiffer one at the same positions, every force jumps by
+  /// the ratio and the sample springs apart: at 3 × and 9 × the modulus the
+  /// coordination number after consolidation fell from 2.03 to 1.03 and 0.61
+  /// and the calibration's E stopped following the particle modulus
+  /// (cases/triaxial_frs/README.md). So the modulus goes there in steps of at
+  /// most `modulus_ramp`, the sample brought to rest at the confining stress
+  /// after each (a force jump of 25 %, which the servo absorbs), at the
+  /// test's friction and rolling resistance so that the fabric holds.
+  void change_modulus(const PreparedTriaxialSample& sample) {
+    constexpr double modulus_ramp = 1.25;
+    const auto start = Clock::now();
+    Packing packing = sample.packing;
+    const double target = s_.soil.particle_modulus;
+    double modulus = sample.particle_modulus > 0.0 ? sample.particle_modulus : target;
+    std::int64_t steps = 0;
+    int n_changes = 0;
+    while (true) {
+      const Box& box = *packing.box;
+      build(packing, 1.0, Vec3(box.lower[0], box.lower[1], box.lower[2]), Vec3(box.upper[0], box.upper[1], box.upper[2]),
+            soil_pair(s_.soil, s_.soil.friction_angle_deg, true), modulus);
+      if (modulus == target) break;
+      modulus = std::clamp(target, modulus / modulus_ramp, modulus * modulus_ramp);
+      if (!servo_to_rest(steps, s_.max_consolidation_steps)) fail_consolidation("modulus change", steps);
+      packing = packing_of(simulation_->particles(), std::nullopt);
+      const Vec3 lower = cell_->lower(), upper = cell_->upper();
+      packing.box = Box{{lower.x(), lower.y(), lower.z()}, {upper.x(), upper.y(), upper.z()}};
+      ++n_changes;
+    }
+    if (n_changes > 0)
+      finish_stage(format("modulus change %.0f -> %.0f MPa", sample.particle_modulus / 1e6, target / 1e6), steps, start);
+  }
+
   void say(const std::string& line) const {
     if (log_) log_(line);
   }
@@ -132,10 +166,11 @@ class TriaxialRun {
   /// The simulation of `packing` (final radii, by id) at `radius_fraction` of
   /// its size in the cell [lower, upper], with the soil pair `soil_soil`.
   void build(const Packing& packing, double radius_fraction, const Vec3& lower, const Vec3& upper,
-             const PairProperties& soil_soil) {
+             const PairProperties& soil_soil, double particle_modulus = 0.0) {
+    if (particle_modulus <= 0.0) particle_modulus = s_.soil.particle_modulus;
     MaterialTable materials;
-    soil_ = materials.add(Material{"soil", s_.soil.particle_modulus, s_.soil.density});
-    wall_ = materials.add(Material{"wall", s_.soil.particle_modulus, s_.soil.density});
+    soil_ = materials.add(Material{"soil", particle_modulus, s_.soil.density});
+    wall_ = materials.add(Material{"wall", particle_modulus, s_.soil.density});
     materials.set_pair(soil_, soil_, soil_soil);
     materials.set_pair(soil_, wall_, wall_pair(s_.soil));
     materials.set_pair(wall_, wall_, wall_pair(s_.soil));
@@ -160,7 +195,7 @@ class TriaxialRun {
     result_.timestep = simulation_->timestep();
     solid_volume_ = solid;
     mean_wall_stiffness_ = 0.0;
-    for (double r : final_radius_) mean_wall_stiffness_ += particle_normal_stiffness(s_.soil.particle_modulus, r);
+    for (double r : final_radius_) mean_wall_stiffness_ += particle_normal_stiffness(particle_modulus, r);
     mean_wall_stiffness_ /= final_radius_.size();
     const Vec3 size = upper - lower;
     say(format("triaxial: %.0f particles, d50 = %.2f mm, cell %.1f x %.1f x %.1f mm", packing.size(),

@@ -132,6 +132,31 @@ TEST(TriaxialScene, WallStressFollowsTheContactStressWithinThreePercentDuringCom
   EXPECT_LT(unbalanced_stress_share(r), 0.03);
 }
 
+TEST(TriaxialScene, AStifferParticleModulusGivesAStifferSampleOnThePreparedPacking) {
+  // The calibration shears one prepared sample at other particle moduli
+  // (run_triaxial_on). Rebuilt at once at a stiffer modulus, every contact
+  // force jumps by the ratio and the sample springs apart: on 3000 particles
+  // at 3 × the modulus the coordination number after consolidation fell
+  // from 2.03 to 1.03, the cell's porosity rose from 0.4392 to 0.4403, and
+  // the macro modulus rose only 1.2-fold (17.4 -> 21.3 MPa), so the search
+  // could not reach 40 MPa. Reached in steps of at most 25 %, each brought to
+  // rest, the sample keeps its packing (porosity 0.4377 -> 0.4385, Z 1.5 at
+  // 3.3 ×: fewer contacts carry 25 kPa with smaller overlaps) and its
+  // modulus rises about as the square root of the particle modulus (19.5 ->
+  // 40.1 MPa). Here: 4 × the modulus, at least 1.5 × the macro modulus (the
+  // square root: 2).
+  TriaxialSettings s = tiny_sample();
+  s.final_axial_strain = 0.004;
+  const PreparedTriaxialSample sample = prepare_triaxial_sample(s);
+  const TriaxialResult same = run_triaxial_on(sample, s);
+  s.soil.particle_modulus *= 4.0;
+  const TriaxialResult stiffer = run_triaxial_on(sample, s);
+  EXPECT_GT(stiffer.properties.youngs_modulus / same.properties.youngs_modulus, 1.5)
+      << same.properties.youngs_modulus << " " << stiffer.properties.youngs_modulus;
+  EXPECT_NEAR(stiffer.initial_porosity, same.initial_porosity, 1e-3);
+  EXPECT_LT(stiffer.isotropic_error, 0.02);
+}
+
 TEST(TriaxialScene, WritesTheSummaryAndHistories) {
   const auto folder = std::filesystem::temp_directory_path() / "fdcosim_test_triaxial_output";
   std::filesystem::remove_all(folder);

@@ -184,6 +184,7 @@ struct PreparedTriaxialSample {
   Packing packing;  // final radii; box = the cell
   double d50 = 0.0;
   double compaction_friction_deg = 0.0;
+  double particle_modulus = 0.0;  // Pa, the one it was prepared at
   std::vector<TriaxialStageReport> stages;
   double wall_time = 0.0;
 };
@@ -192,7 +193,9 @@ struct PreparedTriaxialSample {
 PreparedTriaxialSample prepare_triaxial_sample(const TriaxialSettings& settings, const TriaxialLog& log = {});
 
 /// Stages 4–5 on a prepared sample with the settings' micro-parameters (the
-/// contacts start without tangential history). The calibration runs every
+/// contacts start without tangential history; a particle modulus other than
+/// the sample's is reached in steps, each brought to rest, so that the
+/// contacts' forces do not jump). The calibration runs every
 /// test on one sample, so that the differences between its runs are those of
 /// the parameters and not of the packing (a DEM packing is chaotic: any
 /// change of parameter during its preparation gives another micro-structure
