@@ -81,7 +81,7 @@ TEST(TriaxialScene, ContactStressIsTheWallStressPlusTheUnbalancedForcesAtEveryIn
   // volume V (triaxial_cell.hpp), whatever the sample does. So the residual
   // is rounding plus the few pairs that separated within the step (their
   // force at its start was one step's approach times K_N): 1.6e-4 measured
-  // here, 3.4e-4 on 3000 particles over 15 %. Each of these wrong measures
+  // here, 3–6e-4 on 3000 particles over 15 %. Each of these wrong measures
   // fails it (tried): the contacts of one wall left out (8 % off), the
   // tangential force with the wrong sign (136 %), a volume 3 % off (3 %),
   // the forces of the step with the positions after it instead of before
@@ -104,8 +104,8 @@ TEST(TriaxialScene, WallStressEqualsTheContactStressWithinThreePercentAtRest) {
   // sheared one (σ1 several times σ3) after the platens stopped at the
   // final strain and the sample came to rest. "At rest" is an unbalanced
   // force ratio below 0.01, which leaves a share of the stress in the
-  // unbalanced forces of well under 1 % (0.4 % measured on 3000 particles
-  // at 15 %); 3 % is the tolerance.
+  // unbalanced forces of 1.5 % at most (0.4–1.5 % measured on 3000
+  // particles at 15 %); 3 % is the tolerance.
   const TriaxialResult& r = tiny_result();
   ASSERT_TRUE(r.rest_reached);
   EXPECT_GT(r.rest.wall_stress.tail<2>().mean(), 2 * 25e3);  // the anisotropic state, not the isotropic one
