@@ -135,7 +135,10 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
     particles.force[i] -= response.force_on_1;
     particles.torque[i] += arm * normal_.cross(response.force_on_1) + response.couple_on_2;
     force_ += response.force_on_1;
-    if (membrane_) membrane_->deposit(weights, -response.force_on_1.dot(normal_), stiffness.normal);
+    if (membrane_) {
+      membrane_->deposit(weights, -response.force_on_1.dot(normal_), stiffness.normal,
+                         particles.velocity[i].dot(normal_));
+    }
     if (context.energy != nullptr) {
       const ContactElasticEnergy held = contact_elastic_energy(stiffness, overlap, h);
       EnergyLedger& e = *context.energy;

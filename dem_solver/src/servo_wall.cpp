@@ -3,6 +3,7 @@
 #include "fdcosim/dem/contact_law.hpp"
 #include "fdcosim/dem/material.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace fdcosim::dem {
@@ -69,10 +70,17 @@ void ServoWall::advance(const ParticleStore& particles, const StepContext& conte
     // (Σ w² K_N) plus what its neighbours feel (Σ w w' K_N), so all nodes
     // stepping at once still never overshoot (Gershgorin: the row sums of the
     // node stiffness matrix are these stiffnesses).
+    // A node also follows the particles it touches (their mean speed along
+    // the normal): under a soil heaving at speed v, the correction alone
+    // lags by v k dt / gain (in the quick pull-out case the top stress rose
+    // to 6.3 kPa at 0.075 m/s and to 5.9 kPa at half that speed, which made
+    // the peak force depend on the pull speed).
     set_velocity(Vec3::Zero());
     for (std::size_t k = 0; k < nodes->n_nodes(); ++k) {
-      nodes->set_speed(k, servo_wall_speed(settings_, nodes->node_force(k), area_ * nodes->area_fraction(k),
-                                           nodes->node_stiffness(k), context.dt));
+      const double correction = servo_wall_speed(settings_, nodes->node_force(k), area_ * nodes->area_fraction(k),
+                                                 nodes->node_stiffness(k), context.dt);
+      const double follow = nodes->node_stiffness(k) > 0.0 ? nodes->contact_speed(k) : 0.0;
+      nodes->set_speed(k, std::clamp(follow + correction, -settings_.max_speed, settings_.max_speed));
     }
     return;
   }

@@ -375,7 +375,12 @@ void load_state(Simulation& simulation, const std::filesystem::path& path) {
                            std::to_string(pairs_saved.keys[2 * k + 1]) +
                            " is not in the rebuilt neighbour list");
     }
-    pairs.history[std::size_t(found - pairs.partner.begin())] = history;
+    // A saved history is a touching pair's (the history ends when the pair
+    // separates): mark it touching, or a pair that separates in the first
+    // step after the load would keep its history and not release its energy.
+    const std::size_t index = std::size_t(found - pairs.partner.begin());
+    pairs.history[index] = history;
+    pairs.touching[index] = 1;
   }
   for (std::size_t b = 0; b < n_boundaries; ++b) {
     const std::string group = boundary_group(b);

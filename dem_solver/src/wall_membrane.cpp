@@ -23,6 +23,8 @@ WallMembrane::WallMembrane(std::array<double, 2> lower, std::array<double, 2> up
   speed_.assign(n, 0.0);
   force_.assign(n, 0.0);
   stiffness_.assign(n, 0.0);
+  weight_.assign(n, 0.0);
+  speed_sum_.assign(n, 0.0);
   offset_at_rebuild_.assign(n, 0.0);
   // The hat function of a node integrates to the cell area times 1/4 per
   // cell it touches: 1 inside, 1/2 on an edge, 1/4 at a corner.
@@ -74,12 +76,16 @@ double WallMembrane::max_offset() const { return *std::max_element(offset_.begin
 void WallMembrane::clear_loads() {
   std::fill(force_.begin(), force_.end(), 0.0);
   std::fill(stiffness_.begin(), stiffness_.end(), 0.0);
+  std::fill(weight_.begin(), weight_.end(), 0.0);
+  std::fill(speed_sum_.begin(), speed_sum_.end(), 0.0);
 }
 
-void WallMembrane::deposit(const Weights& w, double normal_force, double stiffness) {
+void WallMembrane::deposit(const Weights& w, double normal_force, double stiffness, double particle_speed) {
   for (int c = 0; c < 4; ++c) {
     force_[w.node[c]] += w.weight[c] * normal_force;
     stiffness_[w.node[c]] += w.weight[c] * stiffness;
+    weight_[w.node[c]] += w.weight[c];
+    speed_sum_[w.node[c]] += w.weight[c] * particle_speed;
   }
 }
 

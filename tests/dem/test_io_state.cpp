@@ -92,13 +92,13 @@ void expect_identical(const Simulation& a, const Simulation& b) {
 
 class IoState : public ::testing::TestWithParam<int> {};
 
-void expect_restart_identical(int threads, double top_node_spacing) {
+void expect_restart_identical(int threads, double top_node_spacing, int steps_before_save) {
   const auto path = std::filesystem::temp_directory_path() /
                     ("fdcosim_test_state_" + std::to_string(::getpid()) + ".h5");
   SceneRun original = make_run(threads, top_node_spacing);
   // Run until spheres touch each other and the pipe, so every kind of
   // history is in the saved state.
-  original.simulation->run(1000);
+  original.simulation->run(steps_before_save);
   for (int k = 0; k < 5000 && (original.scene->pipe()->n_contacts() == 0 ||
                                original.simulation->n_pair_contacts() < 4);
        ++k) {
@@ -123,9 +123,16 @@ void expect_restart_identical(int threads, double top_node_spacing) {
   std::filesystem::remove(path);
 }
 
-TEST_P(IoState, RestartContinuesBitwiseIdentically) { expect_restart_identical(GetParam(), 0.0); }
+// Saved at several instants: a pair that separates in the first step after
+// the load must end its history and release its energy as in the run that
+// saved (after 1300 steps one does; that once went unnoticed).
+TEST_P(IoState, RestartContinuesBitwiseIdentically) {
+  for (const int steps : {1000, 1300, 1700}) expect_restart_identical(GetParam(), 0.0, steps);
+}
 
-TEST_P(IoState, RestartWithAFlexibleTopContinuesBitwiseIdentically) { expect_restart_identical(GetParam(), 0.04); }
+TEST_P(IoState, RestartWithAFlexibleTopContinuesBitwiseIdentically) {
+  for (const int steps : {1000, 1300}) expect_restart_identical(GetParam(), 0.04, steps);
+}
 
 TEST_P(IoState, RepeatedRunsAreIdentical) {
   SceneRun first = make_run(GetParam());

@@ -56,11 +56,17 @@ class WallMembrane {
 
   /// Starts the accumulation of node forces and stiffnesses of a step.
   void clear_loads();
-  /// Adds a contact's normal force (N, pushing the wall) and normal
-  /// stiffness (N/m) to the nodes, with the contact's weights.
-  void deposit(const Weights& w, double normal_force, double stiffness);
+  /// Adds a contact's normal force (N, pushing the wall), normal stiffness
+  /// (N/m) and the particle's speed along the wall normal (m/s, positive
+  /// into the packing) to the nodes, with the contact's weights.
+  void deposit(const Weights& w, double normal_force, double stiffness, double particle_speed);
   double node_force(std::size_t k) const { return force_[k]; }
   double node_stiffness(std::size_t k) const { return stiffness_[k]; }
+  /// Weighted mean speed along the normal of the particles touching node k
+  /// (0 without contacts): the speed at which the node keeps its contacts'
+  /// overlaps, which the servo adds to its correction so that a steadily
+  /// heaving soil does not lag the stress (servo_wall.cpp).
+  double contact_speed(std::size_t k) const { return weight_[k] > 0.0 ? speed_sum_[k] / weight_[k] : 0.0; }
 
   /// Moves every node by dt · its speed, then takes out the area-weighted
   /// mean offset and returns it, so that the wall's plane keeps the mean
@@ -86,7 +92,7 @@ class WallMembrane {
 
   std::array<double, 2> lower_, cell_size_;
   std::array<std::size_t, 2> cells_{};
-  std::vector<double> offset_, speed_, force_, stiffness_, area_fraction_, offset_at_rebuild_;
+  std::vector<double> offset_, speed_, force_, stiffness_, weight_, speed_sum_, area_fraction_, offset_at_rebuild_;
 };
 
 }  // namespace fdcosim::dem
