@@ -143,15 +143,16 @@ TEST(TriaxialScene, AStifferParticleModulusGivesAStifferSampleOnThePreparedPacki
   // rest, the sample keeps its packing (porosity 0.4377 -> 0.4385, Z 1.5 at
   // 3.3 ×: fewer contacts carry 25 kPa with smaller overlaps) and its
   // modulus rises about as the square root of the particle modulus (19.5 ->
-  // 40.1 MPa). Here: 4 × the modulus, at least 1.5 × the macro modulus (the
-  // square root: 2).
+  // 40.1 MPa). Here, on 300 particles, 4 × the modulus: 2.19 × the macro
+  // modulus with the steps, 1.86 × at once (the small sample springs apart
+  // less): at least 2 × (the square root), which fails without the steps.
   TriaxialSettings s = tiny_sample();
   s.final_axial_strain = 0.004;
   const PreparedTriaxialSample sample = prepare_triaxial_sample(s);
   const TriaxialResult same = run_triaxial_on(sample, s);
   s.soil.particle_modulus *= 4.0;
   const TriaxialResult stiffer = run_triaxial_on(sample, s);
-  EXPECT_GT(stiffer.properties.youngs_modulus / same.properties.youngs_modulus, 1.5)
+  EXPECT_GT(stiffer.properties.youngs_modulus / same.properties.youngs_modulus, 2.0)
       << same.properties.youngs_modulus << " " << stiffer.properties.youngs_modulus;
   EXPECT_NEAR(stiffer.initial_porosity, same.initial_porosity, 1e-3);
   EXPECT_LT(stiffer.isotropic_error, 0.02);
