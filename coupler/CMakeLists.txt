@@ -38,6 +38,7 @@ target_compile_definitions(fdcosim_launcher PRIVATE FDCOSIM_PYTHON="${FDCOSIM_PY
 foreach(script pullout_report.py paper_reference.py)
   configure_file(${PROJECT_SOURCE_DIR}/tools/${script} ${CMAKE_BINARY_DIR}/share/fdcosim/${script} COPYONLY)
 endforeach()
+configure_file(${PROJECT_SOURCE_DIR}/tools/plot_triaxial.py ${CMAKE_BINARY_DIR}/share/fdcosim/triaxial_report.py COPYONLY)
 
 add_executable(fdcosim apps/launcher_main.cpp)
 target_link_libraries(fdcosim PRIVATE fdcosim_launcher)

@@ -313,14 +313,16 @@ int run_to_end(const std::vector<std::string>& argv, std::string& output) {
 }
 
 
-/// `[report] script = "pullout"`: after a successful run the launcher writes
-/// the scene's report (summary.json, report.md, plots/) with the matching
+/// `[report] script = "pullout"` or `"triaxial"`: after a successful run the
+/// launcher writes the scene's report (the pull-out's summary.json, report.md
+/// and plots/; the triaxial test's triaxial.png) with the matching
 /// script of share/fdcosim/ beside the bin folder.
 std::optional<std::string> read_report_script(const casefile::Section& root) {
   const auto report = root.optional_section("report");
   if (!report) return std::nullopt;
   const std::string script =
-      report->required_text("script", {"pullout"}, "the report written after the run (tools/pullout_report.py)");
+      report->required_text("script", {"pullout", "triaxial"},
+                            "the report written after the run (tools/pullout_report.py, tools/plot_triaxial.py)");
   report->finish();
   return script;
 }
