@@ -79,8 +79,7 @@ void ServoWall::advance(const ParticleStore& particles, const StepContext& conte
     for (std::size_t k = 0; k < nodes->n_nodes(); ++k) {
       const double correction = servo_wall_speed(settings_, nodes->node_force(k), area_ * nodes->area_fraction(k),
                                                  nodes->node_stiffness(k), context.dt);
-      const double follow = nodes->node_stiffness(k) > 0.0 ? nodes->contact_speed(k) : 0.0;
-      nodes->set_speed(k, std::clamp(follow + correction, -settings_.max_speed, settings_.max_speed));
+      nodes->set_speed(k, std::clamp(nodes->contact_speed(k) + correction, -settings_.max_speed, settings_.max_speed));
     }
     return;
   }
