@@ -1,6 +1,7 @@
 #include <fdcosim/dem/integrator.hpp>
 #include <fdcosim/dem/material.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -19,12 +20,14 @@ inline Vec3 damped(const Vec3& a, const Vec3& v, double dt, double lambda) {
   return out;
 }
 
-template <bool Energy>
-void integrate_range(ParticleStore& p, std::size_t begin, std::size_t end, double dt,
-                     const IntegratorSettings& settings, EnergyLedger* energy) {
+template <bool Energy, bool Displacement>
+double integrate_range(ParticleStore& p, std::size_t begin, std::size_t end, double dt,
+                       const IntegratorSettings& settings, EnergyLedger* energy,
+                       const Vec3* reference_position) {
   const double lambda = settings.local_damping;
   const Vec3 g = settings.gravity;
   double damping_loss = 0.0, gravity_work = 0.0, kinetic_t = 0.0, kinetic_r = 0.0;
+  double max_displacement2 = 0.0;
   for (std::size_t i = begin; i < end; ++i) {
     const double inv_m = p.inverse_mass[i];
     Vec3& v = p.velocity[i];
@@ -42,6 +45,9 @@ void integrate_range(ParticleStore& p, std::size_t begin, std::size_t end, doubl
       v = v_new;
     }
     p.position[i] += dt * v;
+    if constexpr (Displacement)
+      max_displacement2 =
+          std::max(max_displacement2, (p.position[i] - reference_position[i]).squaredNorm());
 
     const double inv_i = p.inverse_inertia[i];
     Vec3& w = p.angular_velocity[i];
@@ -63,16 +69,20 @@ void integrate_range(ParticleStore& p, std::size_t begin, std::size_t end, doubl
     energy->kinetic_translational += kinetic_t;
     energy->kinetic_rotational += kinetic_r;
   }
+  return max_displacement2;
 }
 
 }  // namespace
 
-void integrate_leapfrog(ParticleStore& particles, std::size_t begin, std::size_t end, double dt,
-                        const IntegratorSettings& settings, EnergyLedger* energy) {
+double integrate_leapfrog(ParticleStore& particles, std::size_t begin, std::size_t end, double dt,
+                          const IntegratorSettings& settings, EnergyLedger* energy,
+                          const Vec3* reference_position) {
+  const Vec3* ref = reference_position;
   if (energy != nullptr)
-    integrate_range<true>(particles, begin, end, dt, settings, energy);
-  else
-    integrate_range<false>(particles, begin, end, dt, settings, nullptr);
+    return ref != nullptr ? integrate_range<true, true>(particles, begin, end, dt, settings, energy, ref)
+                          : integrate_range<true, false>(particles, begin, end, dt, settings, energy, ref);
+  return ref != nullptr ? integrate_range<false, true>(particles, begin, end, dt, settings, nullptr, ref)
+                        : integrate_range<false, false>(particles, begin, end, dt, settings, nullptr, ref);
 }
 
 double p_wave_timestep(const ParticleStore& particles, const MaterialTable& materials) {

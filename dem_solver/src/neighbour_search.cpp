@@ -24,14 +24,6 @@ NeighbourSearch::NeighbourSearch(double skin) : skin_(skin) {
   if (!(skin > 0.0)) throw std::invalid_argument("NeighbourSearch: the Verlet skin must be > 0");
 }
 
-double NeighbourSearch::max_displacement_squared(const ParticleStore& particles,
-                                                 std::size_t begin, std::size_t end) const {
-  double max2 = 0.0;
-  for (std::size_t i = begin; i < end; ++i)
-    max2 = std::max(max2, (particles.position[i] - reference_position_[i]).squaredNorm());
-  return max2;
-}
-
 void NeighbourSearch::rebuild(ParticleStore& particles, int n_threads, const std::vector<char>* keep) {
   n_threads_ = std::max(1, n_threads);
   sort_into_cells(particles, keep);

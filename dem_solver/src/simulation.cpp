@@ -175,10 +175,11 @@ void Simulation::integrate(EnergyLedger* energy) {
     for (int t = thread_id(); t < n_ranges; t += team_size()) {
       ThreadScratch& scratch = scratch_[static_cast<std::size_t>(t)];
       EnergyLedger* e = energy != nullptr ? &scratch.energy : nullptr;
-      integrate_leapfrog(particles_, ranges[t].begin, ranges[t].end, dt_, settings_.integrator, e);
-      // for the Verlet criterion of the next step, while the data is in cache
+      // with the displacement since the last rebuild (the Verlet criterion of
+      // the next step) in the same pass over the positions
       scratch.max_displacement2 =
-          neighbours_.max_displacement_squared(particles_, ranges[t].begin, ranges[t].end);
+          integrate_leapfrog(particles_, ranges[t].begin, ranges[t].end, dt_, settings_.integrator, e,
+                             neighbours_.reference_positions().data());
     }
   }
   if (energy != nullptr)

@@ -18,9 +18,14 @@ struct IntegratorSettings {
 
 /// Advances slots [begin, end) by one step. When `energy` is non-null, adds
 /// the damping loss, the gravity work and the kinetic energy (half-step
-/// velocities) of these slots to it (see energy.hpp).
-void integrate_leapfrog(ParticleStore& particles, std::size_t begin, std::size_t end, double dt,
-                        const IntegratorSettings& settings, EnergyLedger* energy);
+/// velocities) of these slots to it (see energy.hpp). With
+/// `reference_position` (indexed by slot, e.g. the positions at the last
+/// neighbour rebuild) it returns the largest squared distance of a new
+/// position from it, computed in the same pass so that the positions are not
+/// read from memory twice (the Verlet criterion); else 0.
+double integrate_leapfrog(ParticleStore& particles, std::size_t begin, std::size_t end, double dt,
+                          const IntegratorSettings& settings, EnergyLedger* energy,
+                          const Vec3* reference_position = nullptr);
 
 /// YADE's PWaveTimeStep: min over spheres of r / sqrt(E / ρ).
 double p_wave_timestep(const ParticleStore& particles, const class MaterialTable& materials);

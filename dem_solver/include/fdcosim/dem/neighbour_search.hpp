@@ -93,9 +93,9 @@ class NeighbourSearch {
     return reference_position_.size() != particles.size();
   }
 
-  /// Largest squared displacement of slots [begin, end) since the last rebuild.
-  double max_displacement_squared(const ParticleStore& particles, std::size_t begin,
-                                  std::size_t end) const;
+  /// Positions at the last rebuild, by slot (the displacement since then
+  /// decides the next rebuild; integrate_leapfrog measures it).
+  const std::vector<Vec3>& reference_positions() const { return reference_position_; }
 
   /// Re-sorts `particles` into cell order and rebuilds the pair list,
   /// carrying the history over; `keep` (optional, old slots) removes
