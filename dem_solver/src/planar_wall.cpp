@@ -2,12 +2,21 @@
 #include <fdcosim/dem/material.hpp>
 #include <fdcosim/dem/planar_wall.hpp>
 
+#include "prefetch.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <stdexcept>
 
 namespace fdcosim::dem {
+
+namespace {
+
+/// Candidates between the prefetch of a candidate's data and its use.
+constexpr std::size_t kPrefetchDistance = 8;
+
+}  // namespace
 
 PlanarWall::PlanarWall(std::string name, const Vec3& point, const Vec3& normal,
                        std::uint16_t material)
@@ -82,6 +91,22 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
   if (membrane_) membrane_->clear_loads();
   for (std::size_t k = 0; k < candidates_.size(); ++k) {
     const std::uint32_t i = candidates_[k];
+    // The candidates are scattered over the particle arrays (a floor touches
+    // one particle per column of the packing) and no longer in the cache
+    // after the pair loop: ask for the data of the candidate
+    // kPrefetchDistance places on, so that the misses overlap instead of
+    // stalling the loop one by one.
+    if (k + kPrefetchDistance < candidates_.size()) {
+      const std::uint32_t ahead = candidates_[k + kPrefetchDistance];
+      prefetch(&particles.position[ahead]);
+      prefetch(&particles.velocity[ahead]);
+      prefetch(&particles.angular_velocity[ahead]);
+      prefetch(&particles.force[ahead]);
+      prefetch(&particles.torque[ahead]);
+      prefetch(&particles.radius[ahead]);
+      prefetch(&particles.material[ahead]);
+      prefetch(&history_[k + kPrefetchDistance]);
+    }
     const double r = particles.radius[i];
     // A flexible wall: the surface lies h(x) further in, and moves at the
     // plane's velocity plus the nodes' speed along the normal.

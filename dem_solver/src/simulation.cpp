@@ -1,6 +1,7 @@
 #include <fdcosim/dem/simulation.hpp>
 
 #include "pair_lanes.hpp"
+#include "prefetch.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -34,16 +35,6 @@ int default_threads() {
   return omp_get_max_threads();
 #else
   return 1;
-#endif
-}
-
-// A hint to the cache (no effect on results).
-template <class T>
-inline void prefetch(const T* address) {
-#if defined(__GNUC__)
-  __builtin_prefetch(address);
-#else
-  (void)address;
 #endif
 }
 
