@@ -28,11 +28,20 @@ double integrate_range(ParticleStore& p, std::size_t begin, std::size_t end, dou
   const Vec3 g = settings.gravity;
   double damping_loss = 0.0, gravity_work = 0.0, kinetic_t = 0.0, kinetic_r = 0.0;
   double max_displacement2 = 0.0;
+  // the arrays once, outside the loop (the stores to them could otherwise
+  // make the compiler reload their addresses for every particle)
+  const double* inverse_mass = p.inverse_mass.data();
+  const double* inverse_inertia = p.inverse_inertia.data();
+  const Vec3* force = p.force.data();
+  const Vec3* torque = p.torque.data();
+  Vec3* position = p.position.data();
+  Vec3* velocity = p.velocity.data();
+  Vec3* angular_velocity = p.angular_velocity.data();
   for (std::size_t i = begin; i < end; ++i) {
-    const double inv_m = p.inverse_mass[i];
-    Vec3& v = p.velocity[i];
+    const double inv_m = inverse_mass[i];
+    Vec3 v = velocity[i];
     if (inv_m > 0.0) {
-      const Vec3 a = p.force[i] * inv_m + g;
+      const Vec3 a = force[i] * inv_m + g;
       const Vec3 a_damped = damped(a, v, dt, lambda);
       const Vec3 v_new = v + dt * a_damped;
       if constexpr (Energy) {
@@ -43,16 +52,18 @@ double integrate_range(ParticleStore& p, std::size_t begin, std::size_t end, dou
         kinetic_t += 0.5 * m * v_new.squaredNorm();
       }
       v = v_new;
+      velocity[i] = v;
     }
-    p.position[i] += dt * v;
+    // the new position from registers, not read back after its store
+    const Vec3 x_new = position[i] + dt * v;
+    position[i] = x_new;
     if constexpr (Displacement)
-      max_displacement2 =
-          std::max(max_displacement2, (p.position[i] - reference_position[i]).squaredNorm());
+      max_displacement2 = std::max(max_displacement2, (x_new - reference_position[i]).squaredNorm());
 
-    const double inv_i = p.inverse_inertia[i];
-    Vec3& w = p.angular_velocity[i];
+    const double inv_i = inverse_inertia[i];
     if (inv_i > 0.0) {
-      const Vec3 alpha = p.torque[i] * inv_i;
+      const Vec3 w = angular_velocity[i];
+      const Vec3 alpha = torque[i] * inv_i;
       const Vec3 alpha_damped = damped(alpha, w, dt, lambda);
       const Vec3 w_new = w + dt * alpha_damped;
       if constexpr (Energy) {
@@ -60,7 +71,7 @@ double integrate_range(ParticleStore& p, std::size_t begin, std::size_t end, dou
         damping_loss -= inertia * dt * (alpha_damped - alpha).dot(0.5 * (w + w_new));
         kinetic_r += 0.5 * inertia * w_new.squaredNorm();
       }
-      w = w_new;
+      angular_velocity[i] = w_new;
     }
   }
   if constexpr (Energy) {
