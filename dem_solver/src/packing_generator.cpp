@@ -79,11 +79,17 @@ Eigen::Matrix3d contact_stress(const Simulation& simulation, double volume) {
 
 double settle(Simulation& simulation, double threshold, double min_time, double max_time,
               std::int64_t check_interval) {
+  return settle_until(simulation, threshold, min_time, max_time, check_interval, [] { return false; });
+}
+
+double settle_until(Simulation& simulation, double threshold, double min_time, double max_time,
+                    std::int64_t check_interval, const std::function<bool()>& done) {
   const double start = simulation.time();
   double ratio = 1.0;
   while (simulation.time() - start < max_time) {
     simulation.run(check_interval);
     ratio = unbalanced_ratio(simulation);
+    if (done()) break;
     if (simulation.time() - start >= min_time && ratio < threshold) break;
   }
   return ratio;
@@ -139,13 +145,25 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
                 settle_now(settings.stage_unbalanced_threshold)));
 
   // 2. compact: lower the friction until the porosity reaches the target.
+  // A bed that is still moving at the end of a round is still densifying at
+  // the friction it has: lowering the friction then overshoots the target
+  // (a 348 000-grain bed went from 0.414, unsettled, to 0.394 in one round).
+  // So the friction is lowered only after a round that ended at rest, and a
+  // round stops as soon as the porosity is reached (step 3 then locks it in).
   const double upper = settings.target_porosity + 0.5 * settings.porosity_tolerance;
+  bool at_rest = reports.back().unbalanced < settings.stage_unbalanced_threshold;  // after growth
   for (int round = 1; round <= settings.max_compaction_rounds; ++round) {
     if (scene.porosity(simulation) <= upper) break;
-    friction = std::atan(std::tan(friction) * settings.friction_reduction);
-    set_soil_friction(simulation, soil, friction, false);
-    record(report("compact " + std::to_string(round), simulation, scene, friction,
-                  settle_now(settings.stage_unbalanced_threshold)));
+    if (at_rest) {
+      friction = std::atan(std::tan(friction) * settings.friction_reduction);
+      set_soil_friction(simulation, soil, friction, false);
+    }
+    const double ratio = settle_until(simulation, settings.stage_unbalanced_threshold,
+                                      settings.min_settle_time, settings.max_settle_time,
+                                      settings.check_interval,
+                                      [&] { return scene.porosity(simulation) <= upper; });
+    at_rest = ratio < settings.stage_unbalanced_threshold;
+    record(report("compact " + std::to_string(round), simulation, scene, friction, ratio));
   }
 
   // 3. restore the soil's friction and rolling resistance, settle.

@@ -12,68 +12,86 @@
 //   zero, so only the dynamics' residual remains), and the mean contact
 //   stress lies between the top and bottom stresses' orders (0.3–2 × the
 //   mid-depth vertical stress, for K0 ≈ 0.3–1);
-// - the bed is in equilibrium (unbalanced force ratio below the threshold).
+// - the bed is in equilibrium (unbalanced force ratio below the threshold);
+// - the friction is lowered only after a round at rest (second test).
 #include "fdcosim/dem/box_scene.hpp"
 #include "fdcosim/dem/packing.hpp"
 #include "fdcosim/dem/packing_generator.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <memory>
 
 namespace fdcosim::dem {
 namespace {
 
-TEST(PackingGeneration, ReachesPorosityAndGravitySurchargeStresses) {
+struct SmallBox {
+  ParticleSizeDistribution psd{{{6e-3, 0.0}, {8e-3, 50.0}, {10e-3, 100.0}}};
+  Packing packing;
+  std::unique_ptr<Simulation> simulation;
+  std::unique_ptr<BoxScene> scene;
+  std::uint16_t soil = 0;
+};
+
+// A 0.1 m cube of the paper's particles (Table 2) grown from a loose cloud
+// under the 5.6 kPa servo top wall.
+SmallBox make_small_box() {
+  SmallBox b;
   MaterialTable materials;
   PairProperties soil_pair;  // Table 2
-  const std::uint16_t soil = materials.add({"soil", 150e6, 2720.0}, soil_pair);
+  b.soil = materials.add({"soil", 150e6, 2720.0}, soil_pair);
   PairProperties wall_pair = soil_pair;
   wall_pair.friction_angle = 0.0;
   wall_pair.rolling = false;
   const std::uint16_t wall = materials.add({"wall", 150e6, 2720.0}, wall_pair);
-  materials.set_pair(soil, wall, wall_pair);
+  materials.set_pair(b.soil, wall, wall_pair);
 
-  const ParticleSizeDistribution psd({{6e-3, 0.0}, {8e-3, 50.0}, {10e-3, 100.0}});
   CloudSettings cloud;
   cloud.box = Box{{0, 0, 0}, {0.1, 0.1, 0.1}};
   cloud.porosity = 0.41;
   cloud.loose_porosity = 0.5;
   cloud.seed = 2;
-  const Packing packing = make_cloud(psd, cloud);
-  Packing scaled = packing;
+  b.packing = make_cloud(b.psd, cloud);
+  Packing scaled = b.packing;
   for (double& r : scaled.radii) r *= cloud.radius_scale;
   ParticleStore particles;
-  add_packing(particles, scaled, soil, materials);
+  add_packing(particles, scaled, b.soil, materials);
 
   SimulationSettings settings;
   settings.threads = 1;
-  Simulation simulation(std::move(particles), std::move(materials), settings);
+  b.simulation = std::make_unique<Simulation>(std::move(particles), std::move(materials), settings);
   BoxSceneSettings box;
-  box.box = *packing.box;  // raised: the loose cloud
+  box.box = *b.packing.box;  // raised: the loose cloud
   box.wall_material = wall;
   StressServoSettings servo;
   servo.target_stress = 5.6e3;
   servo.max_speed = 0.5;  // the top wall comes down onto the loose cloud quickly
   box.servo_top = servo;
-  BoxScene scene(simulation, box);
+  b.scene = std::make_unique<BoxScene>(*b.simulation, box);
+  return b;
+}
 
+void print_stage(const StageReport& r) {
+  std::printf("%-10s step %7lld porosity %.4f p %.0f Pa top %.0f bottom %.0f unbalanced %.4f "
+              "friction %.1f deg\n",
+              r.stage.c_str(), (long long)r.step, r.porosity, r.mean_stress, r.top_stress,
+              r.bottom_stress, r.unbalanced, r.friction_angle * 57.29577951308232);
+}
+
+TEST(PackingGeneration, ReachesPorosityAndGravitySurchargeStresses) {
+  SmallBox b = make_small_box();
+  Simulation& simulation = *b.simulation;
+  const ParticleSizeDistribution& psd = b.psd;
   GenerationSettings generation;
   // A box ten grains wide has a loose wall layer: the target needs a low
   // compaction friction. Start low and step quickly to keep the test short.
   generation.deposition_friction_angle = 15.0 / 57.29577951308232;
   generation.friction_reduction = 0.7;
   generation.min_settle_time = 0.005;
-  const auto reports = generate_packing(simulation, scene, soil, packing.radii, generation,
-                                        [](const StageReport& r) {
-                                          std::printf("%-10s step %7lld porosity %.4f p %.0f Pa "
-                                                      "top %.0f bottom %.0f unbalanced %.4f "
-                                                      "friction %.1f deg\n",
-                                                      r.stage.c_str(), (long long)r.step,
-                                                      r.porosity, r.mean_stress, r.top_stress,
-                                                      r.bottom_stress, r.unbalanced,
-                                                      r.friction_angle * 57.29577951308232);
-                                        });
+  const auto reports =
+      generate_packing(simulation, *b.scene, b.soil, b.packing.radii, generation, print_stage);
   const StageReport& last = reports.back();
   EXPECT_EQ(last.stage, "restore");
   EXPECT_NEAR(last.porosity, 0.41, 0.005);
@@ -91,6 +109,43 @@ TEST(PackingGeneration, ReachesPorosityAndGravitySurchargeStresses) {
   for (const auto& row : psd.rows()) {
     EXPECT_NEAR(100.0 * passing_fraction_of(diameters, row.diameter), row.percent_passing, 1.5);
   }
+}
+
+// Rounds too short for the bed to come to rest: a bed still moving is still
+// densifying at the friction it has, so the friction may be lowered only
+// after a round that ended at rest (unbalanced ratio below the stage
+// threshold), and the rounds stop at the target. Lowering it after every
+// round regardless overshot a 348 000-grain bed from 0.414 to 0.394. The
+// porosity must end within the issue's ± 0.005 of 0.41 and, approached from
+// above, not more than 0.0025 below it (one check interval of densification).
+TEST(PackingGeneration, LowersFrictionOnlyAfterARoundAtRest) {
+  SmallBox b = make_small_box();
+  GenerationSettings generation;
+  generation.deposition_friction_angle = 15.0 / 57.29577951308232;
+  generation.friction_reduction = 0.7;
+  generation.min_settle_time = 0.002;
+  generation.max_settle_time = 0.012;  // a round often ends with the bed moving
+  generation.max_compaction_rounds = 40;
+  const auto reports =
+      generate_packing(*b.simulation, *b.scene, b.soil, b.packing.radii, generation, print_stage);
+  int unsettled_rounds = 0;
+  for (std::size_t k = 1; k + 1 < reports.size(); ++k) {  // compaction rounds
+    const StageReport& before = reports[k - 1];
+    const StageReport& round = reports[k];
+    ASSERT_EQ(round.stage.rfind("compact", 0), 0u) << round.stage;
+    const bool was_at_rest = before.unbalanced < generation.stage_unbalanced_threshold;
+    if (!was_at_rest) {
+      ++unsettled_rounds;
+      EXPECT_DOUBLE_EQ(round.friction_angle, before.friction_angle) << round.stage;
+    } else {
+      EXPECT_LT(round.friction_angle, before.friction_angle) << round.stage;
+    }
+  }
+  EXPECT_GT(unsettled_rounds, 0) << "the rounds were long enough to settle: the rule was not exercised";
+  const StageReport& last = reports.back();
+  EXPECT_EQ(last.stage, "restore");
+  EXPECT_LT(last.porosity, 0.41 + 0.0025 + 1e-4);
+  EXPECT_GT(last.porosity, 0.41 - 0.0025);
 }
 
 }  // namespace

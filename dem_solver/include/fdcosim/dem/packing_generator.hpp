@@ -15,7 +15,10 @@
 //               is lowered by a factor and the bed settled again under the
 //               same surcharge (the YADE triaxial-script method of reaching a
 //               porosity by reducing the compaction friction); the bed
-//               densifies monotonically towards the target from above;
+//               densifies monotonically towards the target from above. The
+//               friction is lowered only after a round that ended at rest
+//               (a moving bed is still densifying), and a round stops when
+//               the target is reached;
 //   3. restore: friction and rolling resistance back to the soil's values
 //               (the contacts keep their forces; Coulomb limits grow), then
 //               settled until the unbalanced-force ratio is below the
@@ -91,5 +94,9 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
 /// Returns the last ratio.
 double settle(Simulation& simulation, double threshold, double min_time, double max_time,
               std::int64_t check_interval);
+
+/// As settle(), and stops as well at the first check at which `done()` holds.
+double settle_until(Simulation& simulation, double threshold, double min_time, double max_time,
+                    std::int64_t check_interval, const std::function<bool()>& done);
 
 }  // namespace fdcosim::dem
