@@ -408,7 +408,11 @@ void Simulation::pair_force_kernel(EnergyLedger* energy) {
           // every pair is written to the next lane, which only a touching
           // pair keeps
           const bool touches = d2 < reach * reach;
-          if (touching[k] && !touches) {  // separated: the history ends (eq. 2)
+          // separated: the history ends (eq. 2). One compare, rarely true:
+          // `touching[k] && !touches` compiled to a branch on touching[k]
+          // alone, which is as often 0 as 1 and mispredicted.
+          const bool separated = touching[k] > static_cast<std::uint8_t>(touches);
+          if (separated) {
             ContactHistory& h = history[k];
             if constexpr (Energy) {
               const std::size_t mi = material[i], mj = material[j];
