@@ -376,7 +376,11 @@ void Simulation::pair_force_kernel(EnergyLedger* energy) {
       int n_lanes = 0;
       // Forces and torques of the range are zeroed just ahead of the rows
       // that add to them (slots [begin, zeroed) are): zeroing them all first
-      // would push them out of the cache before they are used.
+      // would push them out of the cache before they are used. They are
+      // zeroed kZeroedPerPiece at a time (a loop of fixed length, entered
+      // about once in that many rows) rather than the one or two slots each
+      // row reaches further, a loop whose length the processor mispredicted.
+      constexpr std::uint32_t kZeroedPerPiece = 8;
       std::uint32_t zeroed = range.begin;
       const std::uint32_t last_pair = row_start[range.end] > 0 ? row_start[range.end] - 1 : 0;
       for (std::uint32_t i = range.begin; i < range.end; ++i) {
@@ -385,9 +389,12 @@ void Simulation::pair_force_kernel(EnergyLedger* energy) {
         const std::uint32_t k_end = row_start[i + 1];
         const std::uint32_t reached =
             std::min(range.end, std::max(i + 1, k_end > row_start[i] ? partner[k_end - 1] + 1 : 0u));
-        for (; zeroed < reached; ++zeroed) {
-          force[zeroed].setZero();
-          torque[zeroed].setZero();
+        if (reached > zeroed) {
+          const std::uint32_t piece_end = std::min(range.end, zeroed + kZeroedPerPiece);
+          for (; zeroed < std::max(reached, piece_end); ++zeroed) {
+            force[zeroed].setZero();
+            torque[zeroed].setZero();
+          }
         }
         for (std::uint32_t k = row_start[i]; k < k_end; ++k) {
           const std::uint32_t j = partner[k];
