@@ -66,6 +66,14 @@ StageReport report(const std::string& stage, Simulation& simulation, const BoxSc
 
 }  // namespace
 
+double DensificationTrace::recent_drop(double window) const {
+  if (samples_.size() < 2) return 0.0;
+  const Sample& last = samples_.back();
+  for (auto it = samples_.rbegin(); it != samples_.rend(); ++it)
+    if (last.time - it->time >= window) return it->porosity - last.porosity;
+  return samples_.front().porosity - last.porosity;  // a stage shorter than the window
+}
+
 Eigen::Matrix3d contact_stress(const Simulation& simulation, double volume) {
   AverageStressAccumulator accumulator;
   // Force on 2 is F_N n + F_T (contact_law.hpp); branch 1 -> 2 is n (r1 + r2 − Δ).
@@ -141,29 +149,46 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
   }
   // The stable step grows with the radii (p-wave criterion, r / sqrt(E/ρ)).
   simulation.set_timestep(simulation.stable_timestep());
-  record(report("grow", simulation, scene, friction,
-                settle_now(settings.stage_unbalanced_threshold)));
+  // The porosity at each check of a settle, to tell a bed still densifying
+  // at its friction from one that has stopped.
+  DensificationTrace trace;
+  auto densifying = [&](StageReport r) {
+    r.porosity_drop = trace.recent_drop(settings.densification_window);
+    r.still_densifying = r.unbalanced >= settings.stage_unbalanced_threshold &&
+                         r.porosity_drop > settings.densification_limit;
+    return r;
+  };
+  const double grown = settle_until(simulation, settings.stage_unbalanced_threshold,
+                                    settings.min_settle_time, settings.max_settle_time,
+                                    settings.check_interval, [&] {
+                                      trace.add(simulation.time(), scene.porosity(simulation));
+                                      return false;
+                                    });
+  record(densifying(report("grow", simulation, scene, friction, grown)));
 
   // 2. compact: lower the friction until the porosity reaches the target.
-  // A bed that is still moving at the end of a round is still densifying at
-  // the friction it has: lowering the friction then overshoots the target
-  // (a 348 000-grain bed went from 0.414, unsettled, to 0.394 in one round).
-  // So the friction is lowered only after a round that ended at rest, and a
-  // round stops as soon as the porosity is reached (step 3 then locks it in).
+  // A bed still densifying at the end of a round would go on densifying at
+  // the friction it has: lowering the friction then overshoots the target (a
+  // 348 000-grain bed went from 0.414, still compacting, to 0.394 in one
+  // round). So the friction is lowered only after a round that ended with
+  // the bed no longer densifying (at rest, or the porosity has stopped
+  // falling), and a round stops as soon as the porosity is reached (step 3
+  // then locks it in).
   const double upper = settings.target_porosity + 0.5 * settings.porosity_tolerance;
-  bool at_rest = reports.back().unbalanced < settings.stage_unbalanced_threshold;  // after growth
   for (int round = 1; round <= settings.max_compaction_rounds; ++round) {
     if (scene.porosity(simulation) <= upper) break;
-    if (at_rest) {
+    if (!reports.back().still_densifying) {
       friction = std::atan(std::tan(friction) * settings.friction_reduction);
       set_soil_friction(simulation, soil, friction, false);
     }
+    trace.clear();
     const double ratio = settle_until(simulation, settings.stage_unbalanced_threshold,
                                       settings.min_settle_time, settings.max_settle_time,
-                                      settings.check_interval,
-                                      [&] { return scene.porosity(simulation) <= upper; });
-    at_rest = ratio < settings.stage_unbalanced_threshold;
-    record(report("compact " + std::to_string(round), simulation, scene, friction, ratio));
+                                      settings.check_interval, [&] {
+                                        trace.add(simulation.time(), scene.porosity(simulation));
+                                        return trace.last_porosity() <= upper;
+                                      });
+    record(densifying(report("compact " + std::to_string(round), simulation, scene, friction, ratio)));
   }
 
   // 3. restore the soil's friction and rolling resistance, settle.

@@ -74,10 +74,10 @@ SmallBox make_small_box() {
 }
 
 void print_stage(const StageReport& r) {
-  std::printf("%-10s step %7lld porosity %.4f p %.0f Pa top %.0f bottom %.0f unbalanced %.4f "
-              "friction %.1f deg\n",
-              r.stage.c_str(), (long long)r.step, r.porosity, r.mean_stress, r.top_stress,
-              r.bottom_stress, r.unbalanced, r.friction_angle * 57.29577951308232);
+  std::printf("%-10s step %7lld porosity %.4f (drop %.4f) p %.0f Pa top %.0f bottom %.0f "
+              "unbalanced %.4f friction %.1f deg\n",
+              r.stage.c_str(), (long long)r.step, r.porosity, r.porosity_drop, r.mean_stress,
+              r.top_stress, r.bottom_stress, r.unbalanced, r.friction_angle * 57.29577951308232);
 }
 
 TEST(PackingGeneration, ReachesPorosityAndGravitySurchargeStresses) {
@@ -111,10 +111,12 @@ TEST(PackingGeneration, ReachesPorosityAndGravitySurchargeStresses) {
   }
 }
 
-// Rounds too short for the bed to come to rest: a bed still moving is still
-// densifying at the friction it has, so the friction may be lowered only
+// Rounds too short for the bed to come to rest: a bed still densifying goes
+// on densifying at the friction it has, so the friction may be lowered only
 // after a round that ended at rest (unbalanced ratio below the stage
-// threshold), and the rounds stop at the target. Lowering it after every
+// threshold) or with the porosity no longer falling (less than
+// densification_limit over the last densification_window), and the rounds
+// stop at the target. Lowering it after every
 // round regardless overshot a 348 000-grain bed from 0.414 to 0.394. The
 // porosity must end within the issue's ± 0.005 of 0.41 and, approached from
 // above, not more than 0.0025 below it (one check interval of densification).
@@ -128,20 +130,24 @@ TEST(PackingGeneration, LowersFrictionOnlyAfterARoundAtRest) {
   generation.max_compaction_rounds = 40;
   const auto reports =
       generate_packing(*b.simulation, *b.scene, b.soil, b.packing.radii, generation, print_stage);
-  int unsettled_rounds = 0;
+  int densifying_rounds = 0;
   for (std::size_t k = 1; k + 1 < reports.size(); ++k) {  // compaction rounds
     const StageReport& before = reports[k - 1];
     const StageReport& round = reports[k];
     ASSERT_EQ(round.stage.rfind("compact", 0), 0u) << round.stage;
-    const bool was_at_rest = before.unbalanced < generation.stage_unbalanced_threshold;
-    if (!was_at_rest) {
-      ++unsettled_rounds;
+    // the flag is what the reported numbers say
+    EXPECT_EQ(before.still_densifying,
+              before.unbalanced >= generation.stage_unbalanced_threshold &&
+                  before.porosity_drop > generation.densification_limit)
+        << before.stage;
+    if (before.still_densifying) {
+      ++densifying_rounds;
       EXPECT_DOUBLE_EQ(round.friction_angle, before.friction_angle) << round.stage;
     } else {
       EXPECT_LT(round.friction_angle, before.friction_angle) << round.stage;
     }
   }
-  EXPECT_GT(unsettled_rounds, 0) << "the rounds were long enough to settle: the rule was not exercised";
+  EXPECT_GT(densifying_rounds, 0) << "every round ended at rest: the rule was not exercised";
   const StageReport& last = reports.back();
   EXPECT_EQ(last.stage, "restore");
   EXPECT_LT(last.porosity, 0.41 + 0.0025 + 1e-4);

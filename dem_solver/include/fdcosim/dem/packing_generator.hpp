@@ -61,6 +61,28 @@ struct GenerationSettings {
   double max_settle_time = 0.3;
   /// Steps between two checks of the unbalanced force ratio.
   std::int64_t check_interval = 200;
+  /// A compaction round ends "still densifying" (and the next keeps its
+  /// friction) when, not at rest, the porosity fell by more than
+  /// densification_limit over its last densification_window seconds.
+  double densification_window = 0.01;
+  double densification_limit = 0.0005;  ///< a tenth of the default tolerance
+};
+
+/// Porosity against time at the checks of one settle.
+class DensificationTrace {
+ public:
+  void clear() { samples_.clear(); }
+  void add(double time, double porosity) { samples_.push_back({time, porosity}); }
+  double last_porosity() const { return samples_.empty() ? 1.0 : samples_.back().porosity; }
+  /// Porosity lost over the last `window` seconds (over the whole trace if
+  /// it is shorter).
+  double recent_drop(double window) const;
+
+ private:
+  struct Sample {
+    double time, porosity;
+  };
+  std::vector<Sample> samples_;
 };
 
 struct StageReport {
@@ -74,6 +96,11 @@ struct StageReport {
   double bottom_stress = 0.0;    ///< on the bottom wall, Pa
   double unbalanced = 0.0;       ///< unbalanced force ratio
   double friction_angle = 0.0;   ///< soil–soil friction in this stage, rad
+  /// grow and compact: porosity lost over the stage's last densification_window.
+  double porosity_drop = 0.0;
+  /// Not at rest and porosity_drop above densification_limit: the next
+  /// compaction round keeps this stage's friction.
+  bool still_densifying = false;
 };
 
 /// Love–Weber average stress of the sphere–sphere contacts over `volume`.
