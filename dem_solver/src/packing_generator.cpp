@@ -158,13 +158,17 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
                          r.porosity_drop > settings.densification_limit;
     return r;
   };
-  const double grown = settle_until(simulation, settings.stage_unbalanced_threshold,
-                                    settings.min_settle_time, settings.max_settle_time,
-                                    settings.check_interval, [&] {
-                                      trace.add(simulation.time(), scene.porosity(simulation));
-                                      return false;
-                                    });
-  record(densifying(report("grow", simulation, scene, friction, grown)));
+  // Settles as settle_now does, recording the porosity at each check; stops
+  // as well once the porosity is at or below `stop_at` (0: never).
+  auto settle_traced = [&](double stop_at) {
+    trace.clear();
+    return settle_until(simulation, settings.stage_unbalanced_threshold, settings.min_settle_time,
+                        settings.max_settle_time, settings.check_interval, [&] {
+                          trace.add(simulation.time(), scene.porosity(simulation));
+                          return trace.last_porosity() <= stop_at;
+                        });
+  };
+  record(densifying(report("grow", simulation, scene, friction, settle_traced(0.0))));
 
   // 2. compact: lower the friction until the porosity reaches the target.
   // A bed still densifying at the end of a round would go on densifying at
@@ -181,13 +185,7 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
       friction = std::atan(std::tan(friction) * settings.friction_reduction);
       set_soil_friction(simulation, soil, friction, false);
     }
-    trace.clear();
-    const double ratio = settle_until(simulation, settings.stage_unbalanced_threshold,
-                                      settings.min_settle_time, settings.max_settle_time,
-                                      settings.check_interval, [&] {
-                                        trace.add(simulation.time(), scene.porosity(simulation));
-                                        return trace.last_porosity() <= upper;
-                                      });
+    const double ratio = settle_traced(upper);
     record(densifying(report("compact " + std::to_string(round), simulation, scene, friction, ratio)));
   }
 

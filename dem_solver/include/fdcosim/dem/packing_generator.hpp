@@ -16,9 +16,9 @@
 //               same surcharge (the YADE triaxial-script method of reaching a
 //               porosity by reducing the compaction friction); the bed
 //               densifies monotonically towards the target from above. The
-//               friction is lowered only after a round that ended at rest
-//               (a moving bed is still densifying), and a round stops when
-//               the target is reached;
+//               friction is lowered only after a round that ended with the
+//               bed no longer densifying (at rest, or its porosity no longer
+//               falling), and a round stops when the target is reached;
 //   3. restore: friction and rolling resistance back to the soil's values
 //               (the contacts keep their forces; Coulomb limits grow), then
 //               settled until the unbalanced-force ratio is below the
