@@ -54,6 +54,7 @@ BoxScene::BoxScene(Simulation& simulation, const BoxSceneSettings& settings)
     pipe_ = static_cast<TriangleSurface*>(&simulation.add_boundary(std::make_unique<TriangleSurface>(
         make_cylinder_surface("pipe", p.region.start, p.region.axis, p.region.length,
                               p.region.radius, p.n_around, p.n_along, p.material))));
+    pipe_->set_vertical_freedom(p.vertical_freedom);
   }
 }
 

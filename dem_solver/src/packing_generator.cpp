@@ -61,6 +61,11 @@ StageReport report(const std::string& stage, Simulation& simulation, const BoxSc
   r.bottom_stress = scene.bottom_stress();
   r.unbalanced = unbalanced;
   r.friction_angle = friction_angle;
+  if (const TriangleSurface* pipe = scene.pipe()) {
+    r.pipe_settlement = -pipe->vertical_offset();
+    const double soil_load = std::abs(pipe->total_force().z());
+    r.pipe_unbalanced = soil_load > 0.0 ? std::abs(pipe->net_vertical_force()) / soil_load : 0.0;
+  }
   return r;
 }
 

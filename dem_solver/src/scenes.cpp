@@ -59,7 +59,7 @@ void read_packing_section(const cf::CaseFile& file, const cf::Section& p, SceneS
 void write_stage(std::ostream& out, const StageReport& r) {
   out << r.stage << ',' << r.step << ',' << r.time << ',' << r.porosity << ',' << r.mean_stress << ','
       << r.vertical_stress << ',' << r.top_stress << ',' << r.bottom_stress << ',' << r.unbalanced
-      << ',' << r.friction_angle / kDegree << '\n'
+      << ',' << r.friction_angle / kDegree << ',' << r.pipe_settlement << ',' << r.pipe_unbalanced << '\n'
       << std::flush;
 }
 
@@ -69,6 +69,8 @@ std::string describe(const StageReport& r) {
        << r.porosity << ", mean stress " << r.mean_stress << " Pa, sigma_zz " << r.vertical_stress
        << " Pa, top " << r.top_stress << " Pa, bottom " << r.bottom_stress << " Pa, unbalanced "
        << r.unbalanced << ", friction " << r.friction_angle / kDegree << " deg";
+  if (r.pipe_settlement != 0.0)
+    line << ", pipe down " << r.pipe_settlement * 1e3 << " mm (unbalanced " << r.pipe_unbalanced << ")";
   return line.str();
 }
 
@@ -139,6 +141,7 @@ int run_rigid_pipe(const SceneSettings& s, const std::filesystem::path& out) {
   }
   Simulation& simulation = *model.simulation;
   TriangleSurface& pipe = *model.box->pipe();
+  pipe.set_vertical_freedom(std::nullopt);  // the pull prescribes its motion
   const Vec3 axis = Vec3::UnitX();
   pipe.set_vertices(pipe.positions(), std::vector<Vec3>(pipe.n_vertices(), s.pull_speed * axis));
   pipe.set_advance_with_velocities(true);
@@ -270,6 +273,13 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
     s.pipe_centre = {centre[0], centre[1]};
     s.pipe_n_around = std::size_t(pipe->integer("n_around", 24, 3, 10000, "rigid pipe facets around"));
     s.pipe_n_along = std::size_t(pipe->integer("n_along", 40, 1, 100000, "rigid pipe segments along"));
+    s.pipe_settles = pipe->text("packing_motion", "fixed", {"fixed", "settles"},
+                                "the stand-in for the pipe while the packing is made: held in place, or free to "
+                                "move vertically under the soil and its own weight (paper 3.3: the model settles "
+                                "freely under gravity)") == "settles";
+    s.pipe_mass_per_length =
+        pipe->number("mass_per_length", s.pipe_mass_per_length, cf::positive(),
+                     "mass of the settling stand-in per metre, kg/m (MDPE pipe 114.3 x 10.3 mm: 3.16)");
     if (s.has_pipe && (s.pipe_centre[0] - s.pipe_radius <= 0.0 || s.pipe_centre[0] + s.pipe_radius >= s.box.upper[1] ||
                        s.pipe_centre[1] - s.pipe_radius <= 0.0 || s.pipe_centre[1] + s.pipe_radius >= s.box.upper[2])) {
       pipe->fail("centre", "the pipe must lie inside the box cross-section");
@@ -352,7 +362,15 @@ SceneModel make_scene_model(const SceneSettings& s, const Packing& packing, bool
   b.stress_controlled_sides = !rigid_pipe && s.stress_controlled_sides;
   b.side_servo = s.servo;
   if (rigid_pipe && s.has_pipe) {
-    b.pipe = PipeSurfaceSettings{s.pipe_region(), s.pipe_n_around, s.pipe_n_along, model.materials.interface};
+    b.pipe = PipeSurfaceSettings{s.pipe_region(), s.pipe_n_around, s.pipe_n_along, model.materials.interface,
+                                 std::nullopt};
+    if (s.pipe_settles) {
+      VerticalFreedom freedom;
+      freedom.mass = s.pipe_mass_per_length * b.pipe->region.length;
+      freedom.gravity_z = settings.integrator.gravity.z();
+      freedom.local_damping = settings.integrator.local_damping;
+      b.pipe->vertical_freedom = freedom;
+    }
   }
   model.box = std::make_unique<BoxScene>(*model.simulation, b);
   // A packing left under a flexible top wall: the wall goes back where the
@@ -381,16 +399,29 @@ Packing packing_of(const SceneModel& model) {
 SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem::path& out,
                                   const std::function<void(const std::string&)>& log) {
   std::filesystem::create_directories(out);
+  // A settling stand-in starts at the same fraction of the raised cloud box's
+  // height as it should end at in the packed box, so that the bed's
+  // compaction brings it close to its case position (from the case position
+  // it went down by 25 mm in the quick case: the loose cloud under it is
+  // 10 % thicker than the packed soil).
+  SceneSettings grown = s;
+  if (s.has_pipe && s.pipe_settles && s.loose_porosity > s.porosity) {
+    const double height = s.box.upper[2] - s.box.lower[2];
+    const double footprint = (s.box.upper[0] - s.box.lower[0]) * (s.box.upper[1] - s.box.lower[1]);
+    const double pores = container_volume(s.box, s.pipe_region());
+    const double raised = height + pores / footprint * ((1.0 - s.porosity) / (1.0 - s.loose_porosity) - 1.0);
+    grown.pipe_centre[1] = s.box.lower[2] + (s.pipe_centre[1] - s.box.lower[2]) * raised / height;
+  }
   CloudSettings cloud;
   cloud.box = s.box;
-  if (s.has_pipe) cloud.pipe = s.pipe_region();
+  if (s.has_pipe) cloud.pipe = grown.pipe_region();
   cloud.porosity = s.porosity;
   cloud.loose_porosity = s.loose_porosity;
   cloud.seed = s.seed;
   const Packing final_packing = make_cloud(ParticleSizeDistribution(s.psd), cloud);
   Packing scaled = final_packing;
   for (double& r : scaled.radii) r *= cloud.radius_scale;
-  SceneModel model = make_scene_model(s, scaled, true, final_packing.box);
+  SceneModel model = make_scene_model(grown, scaled, true, final_packing.box);
   std::ostringstream line;
   line << "cloud: " << final_packing.size() << " particles (d50 "
        << ParticleSizeDistribution(s.psd).diameter_at_fraction(0.5) * 1e3 << " mm) in a box "
@@ -399,13 +430,29 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
   log(line.str());
   std::ofstream stages(out / "stages.csv");
   stages << "stage,step,time,porosity,mean_stress,vertical_stress,top_stress,bottom_stress,unbalanced,"
-            "friction_deg\n";
+            "friction_deg,pipe_settlement,pipe_unbalanced\n";
   generate_packing(*model.simulation, *model.box, model.materials.soil, final_packing.radii, s.generation,
                    [&](const StageReport& r) {
                      write_stage(stages, r);
                      log(describe(r));
                    });
-  const Packing result = packing_of(model);
+  Packing result = packing_of(model);
+  if (const TriangleSurface* pipe = model.box->pipe(); pipe != nullptr && s.pipe_settles) {
+    // The coupled run builds the FE pipe at the case's axis: the packing is
+    // saved in the frame in which the settled pipe is there, every grain and
+    // wall moved up by the distance the pipe ended below it (the floor then
+    // off z = 0 by as much, the soil under the pipe as thick as it settled to).
+    const double raise = s.pipe_centre[1] - (grown.pipe_centre[1] + pipe->vertical_offset());
+    for (auto& x : result.positions) x[2] += raise;
+    result.box.value().lower[2] += raise;  // packing_of always gives the box
+    result.box.value().upper[2] += raise;
+    std::ostringstream line;
+    line << "the pipe went down " << -pipe->vertical_offset() * 1e3 << " mm with the bed, from z = "
+         << grown.pipe_centre[1] << " to " << grown.pipe_centre[1] + pipe->vertical_offset()
+         << " m; packing.h5 is saved with its axis at the case's z = " << s.pipe_centre[1]
+         << " m, grains and walls raised by " << raise * 1e3 << " mm";
+    log(line.str());
+  }
   save_packing(result, out / "packing.h5");
   write_packing_csv(result, out / "packing.csv");
   save_state(*model.simulation, out / "state.h5");

@@ -180,8 +180,36 @@ void TriangleSurface::add_contact_forces(ParticleStore& particles, const StepCon
   interact(particles, *context.materials, context.dt, context.step, context.energy);
 }
 
+void TriangleSurface::set_advance_with_velocities(bool on) {
+  if (on && vertical_) throw std::logic_error("surface " + name_ + ": a prescribed motion and vertical freedom exclude each other");
+  advance_with_velocities_ = on;
+}
+
+void TriangleSurface::set_vertical_freedom(const std::optional<VerticalFreedom>& freedom) {
+  if (freedom && !(freedom->mass > 0.0))
+    throw std::invalid_argument("surface " + name_ + ": vertical freedom needs a positive mass, got " +
+                                std::to_string(freedom->mass) + " kg");
+  if (freedom && advance_with_velocities_)
+    throw std::logic_error("surface " + name_ + ": a prescribed motion and vertical freedom exclude each other");
+  vertical_ = freedom;
+  vertical_offset_ = vertical_velocity_ = net_vertical_force_ = 0.0;
+  for (Vec3& v : velocities_) v.setZero();
+}
+
 void TriangleSurface::advance(const ParticleStore& /*particles*/, const StepContext& context) {
   if (advance_with_velocities_) advance_vertices(context.dt);
+  if (!vertical_) return;
+  // One rigid body along z, integrated as a grain (integrator.hpp).
+  const double dt = context.dt;
+  net_vertical_force_ = total_force().z() + vertical_->mass * vertical_->gravity_z;
+  double a = net_vertical_force_ / vertical_->mass;
+  const double ahead = a * (vertical_velocity_ + 0.5 * a * dt);
+  a *= 1.0 - vertical_->local_damping * (ahead > 0.0 ? 1.0 : ahead < 0.0 ? -1.0 : 0.0);
+  vertical_velocity_ += a * dt;
+  const double dz = vertical_velocity_ * dt;
+  for (Vec3& x : positions_) x.z() += dz;
+  for (Vec3& v : velocities_) v = Vec3(0.0, 0.0, vertical_velocity_);
+  vertical_offset_ += dz;
 }
 
 std::size_t TriangleSurface::memory_bytes() const {

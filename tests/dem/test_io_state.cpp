@@ -67,7 +67,7 @@ SceneRun make_run(int threads, double top_node_spacing = 0.0) {
   servo.max_speed = 0.3;
   box.servo_top = servo;
   box.top_node_spacing = top_node_spacing;
-  box.pipe = PipeSurfaceSettings{*cloud.pipe, 12, 4, interface};
+  box.pipe = PipeSurfaceSettings{*cloud.pipe, 12, 4, interface, std::nullopt};
   run.scene = std::make_unique<BoxScene>(*run.simulation, box);
   TriangleSurface& pipe = *run.scene->pipe();
   pipe.set_vertices(pipe.positions(), std::vector<Vec3>(pipe.n_vertices(), Vec3(0.05, 0, 0)));

@@ -7,7 +7,9 @@
 //   and, since most contacts slide axially, above half of it;
 // - the coupled soil (pull-out participant) returns vertex forces whose sum is
 //   the total force of the particles on the interface (eq. 13, round-off) and
-//   the opposite of what the particles received from it (action = reaction).
+//   the opposite of what the particles received from it (action = reaction);
+// - a stand-in that settles with the bed rests on the soil under it, and the
+//   saved packing is in the frame of the case's pipe axis.
 #include "fdcosim/dem/coupled.hpp"
 #include "fdcosim/dem/scenes.hpp"
 
@@ -36,6 +38,7 @@ centre = [0.04, 0.04]
 n_around = 16
 n_along = 6
 [dem.packing]
+porosity = 0.43              # 0.41 takes this small box 25 compaction rounds (it stops at 0.417)
 deposition_friction_angle = 6.0
 friction_reduction = 0.4
 stage_unbalanced_threshold = 0.05
@@ -85,6 +88,48 @@ TEST(SceneRigidPipe, PullIsBoundedByInterfaceFriction) {
   EXPECT_LE(ratio, std::tan(40.0 * M_PI / 180.0) * (1.0 + 1e-9));
   EXPECT_GT(ratio, 0.5 * std::tan(40.0 * M_PI / 180.0));
   EXPECT_EQ(pipe.n_tunnelled(), 0u);
+  std::filesystem::remove_all(out);
+}
+
+// A stand-in for the pipe that settles with the bed (packing_motion =
+// "settles") ends resting on the soil below it: the grains under its axis
+// carry it, its net vertical force (soil + weight) is within 5 % of the
+// soil's vertical force on it (the bed's own settle stops at an unbalanced
+// ratio of 1 %; the pipe, 300 times a grain's mass, is slower to settle), and
+// the saved packing is in the frame of the case's pipe axis: the grains touch
+// the case's cylinder (gap within 5 % of the smallest grain's radius, beyond
+// the facets' sag) and none cuts into it deeper than that.
+TEST(SceneRigidPipe, ASettlingStandInRestsOnTheSoilAndIsSavedAtTheCaseAxis) {
+  std::string settling = kSmallCase;
+  settling.replace(settling.find("n_along = 6\n"), 12, "n_along = 6\npacking_motion = \"settles\"\nmass_per_length = 1.0\n");
+  const SceneSettings s = read_scene_settings(casefile::CaseFile::parse(settling, "settling.toml"));
+  ASSERT_TRUE(s.pipe_settles);
+  const auto out = std::filesystem::temp_directory_path() / ("fdcosim_test_settle_" + std::to_string(::getpid()));
+  SceneModel model = generate_scene_packing(s, out, [](const std::string&) {});
+  const TriangleSurface& pipe = *model.box->pipe();
+  EXPECT_LT(pipe.vertical_offset(), 0.0);  // it went down with the bed
+  double carried_from_below = 0.0;
+  for (const SurfaceContact& c : pipe.contacts())
+    if (c.normal.z() < -0.5) carried_from_below += c.normal_force;
+  EXPECT_GT(carried_from_below, 0.0);
+  const double soil_load = std::abs(pipe.total_force().z());
+  ASSERT_GT(soil_load, 0.0);
+  EXPECT_LT(std::abs(pipe.net_vertical_force()), 0.05 * soil_load)
+      << "net " << pipe.net_vertical_force() << " N of " << soil_load << " N";
+
+  const Packing saved = read_packing(out / "packing.h5");
+  double smallest_gap = INFINITY, smallest_radius = INFINITY;
+  for (std::size_t i = 0; i < saved.size(); ++i) {
+    const auto& x = saved.positions[i];
+    const double across = std::hypot(x[1] - s.pipe_centre[0], x[2] - s.pipe_centre[1]);
+    smallest_gap = std::min(smallest_gap, across - s.pipe_radius - saved.radii[i]);
+    smallest_radius = std::min(smallest_radius, saved.radii[i]);
+  }
+  // The facets are chords: a grain touching the middle of one is inside the
+  // true cylinder by the sag R (1 − cos(π / n_around)).
+  const double sag = s.pipe_radius * (1.0 - std::cos(M_PI / double(s.pipe_n_around)));
+  EXPECT_GT(smallest_gap, -sag - 0.05 * smallest_radius);
+  EXPECT_LT(smallest_gap, 0.05 * smallest_radius);
   std::filesystem::remove_all(out);
 }
 

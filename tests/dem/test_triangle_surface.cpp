@@ -9,7 +9,9 @@
 // - vertex forces (eq. 13) add up to the contact force and have its moment;
 // - a moving surface drags a sphere through the tangential spring with the
 //   surface velocity at the contact point;
-// - a sphere centre passing through a triangle is reported.
+// - a sphere centre passing through a triangle is reported;
+// - a surface free to move vertically falls as one body and comes to rest
+//   where its contacts carry its weight.
 // Forces are linear in the overlap, so the tolerances are round-off (1e-9
 // relative) unless stated otherwise.
 #include "fdcosim/dem/material.hpp"
@@ -266,6 +268,54 @@ TEST(TriangleSurface, ACentrePassingThroughATriangleIsReported) {
   scene.particles.velocity[0] = Vec3(0, 0, -0.01);
   scene.interact(surface, 18);
   EXPECT_EQ(surface.n_tunnelled(), 1u);
+}
+
+// A surface free to move vertically (VerticalFreedom) and touching nothing
+// falls as one body: leapfrog from rest under constant g gives exactly
+// v_n = −g n dt and z_n = −g dt² n (n + 1) / 2 (round-off tolerance).
+TEST(TriangleSurface, AFreeSurfaceFallsAsOneBody) {
+  Scene scene;
+  TriangleSurface surface = flat_square(scene.interface);
+  surface.set_vertical_freedom(VerticalFreedom{2.0, -9.81, 0.0});
+  StepContext context;
+  context.dt = kDt;
+  const int n = 1000;
+  for (int k = 0; k < n; ++k) {
+    scene.interact(surface, k);
+    surface.advance(scene.particles, context);
+  }
+  const double z = -9.81 * kDt * kDt * n * (n + 1) / 2.0;
+  EXPECT_NEAR(surface.vertical_velocity(), -9.81 * n * kDt, 1e-12);
+  EXPECT_NEAR(surface.vertical_offset(), z, 1e-12 * std::abs(z) + 1e-18);
+  for (const Vec3& x : surface.positions()) EXPECT_NEAR(x.z(), z, 1e-15);
+  for (const Vec3& v : surface.velocities()) EXPECT_EQ(v, Vec3(0, 0, surface.vertical_velocity()));
+  EXPECT_THROW(surface.set_advance_with_velocities(true), std::logic_error);
+  EXPECT_THROW(surface.set_vertical_freedom(VerticalFreedom{0.0, -9.81, 0.0}), std::invalid_argument);
+}
+
+// Let down onto a sphere held in place, a damped free surface of mass m comes
+// to rest where the contact carries its weight: overlap m g / K_N with
+// K_N = 2 E r (eq. 2–4, rigid-boundary convention). Cundall's damping 0.3
+// leaves an oscillation of e^-40 of the first after the 0.1 s run
+// (60 periods of 2π sqrt(m / K_N)), so the tolerance is 1e-6 relative.
+TEST(TriangleSurface, AFreeSurfaceRestsWhereTheContactCarriesItsWeight) {
+  Scene scene;
+  TriangleSurface surface = flat_square(scene.interface);
+  const std::size_t i = scene.add({0.01, -0.02, -kRadius});  // touching the square from below
+  scene.particles.inverse_mass[i] = 0.0;
+  const double mass = 0.1;
+  surface.set_vertical_freedom(VerticalFreedom{mass, -9.81, 0.3});
+  StepContext context;
+  context.dt = kDt;
+  for (int k = 0; k < 100000; ++k) {
+    scene.interact(surface, k);
+    surface.advance(scene.particles, context);
+  }
+  const double k_n = 2.0 * kModulus * kRadius;
+  ASSERT_EQ(surface.n_contacts(), 1u);
+  EXPECT_NEAR(-surface.vertical_offset(), mass * 9.81 / k_n, 1e-6 * mass * 9.81 / k_n);
+  EXPECT_NEAR(surface.total_force().z(), mass * 9.81, 1e-6 * mass * 9.81);
+  EXPECT_NEAR(surface.net_vertical_force(), 0.0, 1e-6 * mass * 9.81);
 }
 
 TEST(TriangleSurface, CylinderBuilderFacesOutwards) {

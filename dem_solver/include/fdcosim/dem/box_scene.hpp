@@ -22,6 +22,8 @@ struct PipeSurfaceSettings {
   std::size_t n_around = 24;  ///< facets around the circumference
   std::size_t n_along = 40;   ///< segments along the axis
   std::uint16_t material = 0;
+  /// Set: the pipe moves along z under the soil and its weight.
+  std::optional<VerticalFreedom> vertical_freedom;
 };
 
 struct BoxSceneSettings {
@@ -71,6 +73,7 @@ class BoxScene {
   /// Area of a y side wall against the packing, m² (the height follows the top wall).
   double side_area() const;
   TriangleSurface* pipe() { return pipe_; }
+  const TriangleSurface* pipe() const { return pipe_; }
   const std::optional<CylinderRegion>& pipe_region() const { return pipe_region_; }
 
  private:

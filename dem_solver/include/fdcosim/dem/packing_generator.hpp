@@ -101,6 +101,11 @@ struct StageReport {
   /// Not at rest and porosity_drop above densification_limit: the next
   /// compaction round keeps this stage's friction.
   bool still_densifying = false;
+  /// How far a settling stand-in for the pipe has gone down, m (0: none or held).
+  double pipe_settlement = 0.0;
+  /// Its net vertical force (soil + weight) at the last step over the soil's
+  /// vertical force on it: 0 when it rests on the soil below.
+  double pipe_unbalanced = 0.0;
 };
 
 /// Love–Weber average stress of the sphere–sphere contacts over `volume`.

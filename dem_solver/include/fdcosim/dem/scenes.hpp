@@ -64,6 +64,12 @@ struct SceneSettings {
   double pipe_radius = 0.05715;          ///< 114.3 mm OD
   std::array<double, 2> pipe_centre{0.25, 0.25};  ///< (y, z) of the axis
   std::size_t pipe_n_around = 24, pipe_n_along = 40;
+  /// Packing stage: the stand-in moves along z under the soil and its weight
+  /// (VerticalFreedom, triangle_surface.hpp) instead of being held in place.
+  bool pipe_settles = false;
+  /// kg/m of the stand-in when it settles: the MDPE pipe, 940 kg/m³ over the
+  /// 114.3 / 93.7 mm annulus.
+  double pipe_mass_per_length = 3.16;
   std::filesystem::path packing_file;    ///< empty: generate
   double porosity = 0.41;
   double loose_porosity = 0.5;

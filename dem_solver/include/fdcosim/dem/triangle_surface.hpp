@@ -45,6 +45,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,18 @@ struct SurfaceContactState {
   ContactHistory history;
   Vec3 normal = Vec3::Zero();  ///< contact normal at the last step (frame rotation)
   std::uint32_t triangle = 0;  ///< triangle of the closest point at the last step
+};
+
+/// The surface as one rigid body free to translate along z only: the stand-in
+/// for the pipe while the bed settles around it (paper §3.3: the coupled
+/// model "is allowed to freely settle under gravity"; a stand-in held in
+/// place would leave the soil under it to settle away). Leapfrog as the
+/// grains (integrator.hpp): a = F_z / m + g_z with F_z the soil's force on
+/// the surface, a ← a (1 − λ sign(a (v + a dt/2))), v += a dt, z += v dt.
+struct VerticalFreedom {
+  double mass = 0.0;           ///< kg, > 0
+  double gravity_z = -9.81;    ///< m/s²
+  double local_damping = 0.2;  ///< Cundall's λ, as the grains'
 };
 
 /// One contact of this step, after the force evaluation.
@@ -108,7 +121,16 @@ class TriangleSurface : public Boundary {
   /// step (a prescribed motion, e.g. the rigid pipe pulled at constant
   /// speed); false (default): the vertices stay until set_vertices() (the
   /// coupler sets them before every step).
-  void set_advance_with_velocities(bool on) { advance_with_velocities_ = on; }
+  void set_advance_with_velocities(bool on);
+  /// Lets the surface move as a rigid body along z under its contact forces
+  /// and weight (VerticalFreedom), from rest; std::nullopt holds it where it
+  /// is. Excludes set_advance_with_velocities(true).
+  void set_vertical_freedom(const std::optional<VerticalFreedom>& freedom);
+  /// Distance moved along z since set_vertical_freedom, m (negative: down).
+  double vertical_offset() const { return vertical_offset_; }
+  double vertical_velocity() const { return vertical_velocity_; }
+  /// F_z of the contacts + m g_z at the last step, N (0 at equilibrium).
+  double net_vertical_force() const { return net_vertical_force_; }
 
   // Boundary interface (boundary.hpp).
   void on_rebuild(const RebuildContext& context) override;
@@ -167,6 +189,8 @@ class TriangleSurface : public Boundary {
   std::vector<Vec3> velocities_;
   std::vector<Vec3> positions_at_rebuild_;
   bool advance_with_velocities_ = false;
+  std::optional<VerticalFreedom> vertical_;
+  double vertical_offset_ = 0.0, vertical_velocity_ = 0.0, net_vertical_force_ = 0.0;
   std::vector<std::uint32_t> candidates_;  // slots, ascending
 
   // Uniform grid over the surface's bounding box grown by the largest
