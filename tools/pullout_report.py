@@ -23,6 +23,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import paper_reference as paper  # noqa: E402
+import soil_stress  # noqa: E402
 
 import matplotlib  # noqa: E402
 matplotlib.use("Agg")
@@ -231,6 +232,10 @@ def load_snapshots(results):
                 "id": p["id"][()].astype(np.int64),
                 "displacement": p["displacement"][()].reshape(-1, 3) if "displacement" in p else None,
                 "normal_force": c["normal_force"][()],
+                # for the slab stresses (soil_stress.py); older snapshots may lack them
+                "contact_normal": c["normal"][()].reshape(-1, 3) if "normal" in c else None,
+                "shear_force": c["shear_force"][()].reshape(-1, 3) if "shear_force" in c else None,
+                "overlap": c["overlap"][()] if "overlap" in c else None,
             }
             snap["interface"] = h5["interface"]["position"][()].reshape(-1, 3) if "interface" in h5 else None
             snap["has_network_grid"] = "slots" in c
@@ -435,7 +440,59 @@ def soil_summary(start, at_14, u, pipe):
     return summary
 
 
-def write_soil_figures(results, run, plots):
+def plot_slab_stresses(frames, pull_force, section, out):
+    """sigma_xx, sigma_yy, sigma_zz of the soil in slabs along the box
+    (soil_stress.py), before the pull (dashed) and pulled (solid), with the
+    pull force over the box section: what the frictionless box's front wall
+    must carry."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    colours = {"xx": "C3", "yy": "C0", "zz": "C2"}
+    for label, stresses, style in frames:
+        for name in ("xx", "yy", "zz"):
+            ax.plot(stresses["x_centre"], stresses[name] / 1e3, style, color=colours[name], marker="o", ms=3,
+                    label="σ_%s, %s" % (name, label))
+    if pull_force is not None:
+        ax.axhline(pull_force / section / 1e3, color="k", lw=0.8, ls=":",
+                   label="pull force / box section = %.1f kPa" % (pull_force / section / 1e3))
+    ax.set_xlabel("x along the box (m); the pipe is pulled towards x_max")
+    ax.set_ylabel("slab-average stress (kPa), compression +")
+    ax.set_title("Soil stress along the box (Love-Weber, slabs of the whole section)")
+    finish(fig, [ax], out, legend_size=7)
+
+
+def slab_stress_summary(start, at_14, series, pipe, plots):
+    """The slab stresses before the pull and at the snapshot, their plot and
+    report lines; None when the snapshots lack the contact vectors."""
+    if not soil_stress.has_contact_vectors(at_14):
+        return [], None
+    lower, upper = soil_stress.box_of(at_14)
+    pulled = soil_stress.slab_stresses(at_14, lower, upper, pipe["radius"])
+    frames = []
+    before = None
+    if start is not None and soil_stress.has_contact_vectors(start):
+        before = soil_stress.slab_stresses(start, lower, upper, pipe["radius"])
+        frames.append(("before the pull", before, "--"))
+    frames.append((snapshot_title(at_14), pulled, "-"))
+    force = float(np.interp(at_14["leading_end_displacement"], series["displacement"], series["force"]))
+    section = (upper[1] - lower[1]) * (upper[2] - lower[2])
+    plot_slab_stresses(frames, force, section, os.path.join(plots, "soil_stress_along_box.png"))
+    as_lists = lambda st: {k: [float(v) for v in st[k]] for k in ("x_centre", "xx", "yy", "zz")}  # noqa: E731
+    summary = {"pulled": as_lists(pulled), "pull_force_over_section_Pa": force / section}
+    if before is not None:
+        summary["before_pull"] = as_lists(before)
+    lines = ["Soil stress along the box (Love-Weber average of the grain contacts in 8 slabs of the whole "
+             "section less the pipe; `soil_stress.py`). The walls are frictionless, so only the front wall holds the soil "
+             "against the pipe's drag: near the front σ_xx approaches the pull force over the box section. "
+             "In the front slab at %s: σ_xx %.1f, σ_yy %.1f, σ_zz %.1f kPa%s; pull force / section %.1f kPa."
+             % (snapshot_title(at_14), pulled["xx"][-1] / 1e3, pulled["yy"][-1] / 1e3, pulled["zz"][-1] / 1e3,
+                "" if before is None else " (before the pull %.1f, %.1f, %.1f)" % (
+                    before["xx"][-1] / 1e3, before["yy"][-1] / 1e3, before["zz"][-1] / 1e3),
+                force / section / 1e3), "",
+             "![soil stress along the box](plots/soil_stress_along_box.png)", ""]
+    return lines, summary
+
+
+def write_soil_figures(results, run, plots, series=None):
     """Figures 15 and 16 from the DEM snapshots: the report's lines, and the
     summary's numbers (None when the run wrote no snapshots)."""
     snapshots = load_snapshots(results)
@@ -476,6 +533,11 @@ def write_soil_figures(results, run, plots):
         lines += ["Mean normal force of the contacts within 2 d50 of the pipe over its front quarter: %.1f N "
                   "before the pull, %.1f N at %s." % (forces["pull_start"], forces["at_snapshot"],
                                                        snapshot_title(at_14)), ""]
+    if series is not None:
+        stress_lines, stresses = slab_stress_summary(start, at_14, series, pipe, plots)
+        lines += stress_lines
+        if stresses:
+            summary["stress_along_box"] = stresses
     if all(s["has_network_grid"] for s in snapshots):
         lines += ["ParaView: open `snapshots/particles.xdmf`, a time series; per time a `particles` grid "
                   "(Glyph it with scale by `radius` and colour it by `displacement`, measured from the first "
@@ -557,7 +619,7 @@ def write_report(results, case_name, wall_time, compare=()):
         front_mid = {"at_leading_displacement_m": last["leading_displacement"], "front_strain": front,
                      "mid_strain": mid, "ratio": front / mid if mid else float("nan")}
         summary["front_to_mid_strain"] = front_mid
-    soil_lines, soil = write_soil_figures(results, run, plots)
+    soil_lines, soil = write_soil_figures(results, run, plots, series)
     if soil:
         summary["soil"] = soil
     with open(os.path.join(results, "summary.json"), "w") as fh:

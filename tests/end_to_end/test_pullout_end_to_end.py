@@ -28,6 +28,9 @@ coupler, the FE and the DEM process, checked against physical invariants:
    keeps at least 90 % of its contacts (the damping that stops it ringing).
 7. The report's --compare draws another run beside this one: the identical
    rerun compares at exactly 0 % difference of the peak force.
+8. The report's soil stress along the box (tools/soil_stress.py) holds the
+   vertical equilibrium before the pull: the mean sigma_zz of the slabs is
+   within 30 % of the surcharge plus half the soil's weight per area.
 
 usage: test_pullout_end_to_end.py BIN_DIR CASE_TOML WORK_DIR
 """
@@ -43,6 +46,9 @@ import h5py
 import numpy as np
 
 SURCHARGE = 5.6e3
+POROSITY = 0.46        # pullout_tiny.toml [dem.packing] porosity
+GRAIN_DENSITY = 2720.0
+BOX_HEIGHT = 0.3
 failures = []
 passes = []
 
@@ -108,8 +114,26 @@ def check_snapshots(out, pull_speed, t_fe):
                             text=True, timeout=300)
     print(result.stdout[-2000:])
     check(result.returncode == 0 and all(os.path.exists(os.path.join(out, "plots", name))
-                                         for name in ("soil_displacement.png", "contact_network.png")),
-          "the report draws the soil displacement field and the contact network")
+                                         for name in ("soil_displacement.png", "contact_network.png",
+                                                      "soil_stress_along_box.png")),
+          "the report draws the soil displacement field, the contact network and the soil stress along the box")
+    with open(os.path.join(out, "summary.json")) as fh:
+        stresses = json.load(fh).get("soil", {}).get("stress_along_box", {})
+    before = stresses.get("before_pull")
+    if before:
+        # Vertical equilibrium of the frictionless box at rest: the depth mean
+        # of sigma_zz is the surcharge plus half the soil's weight per area.
+        # The slab sums miss the floor's and the top's contacts (one grain
+        # radius of branch each: 2 x 20 mm of the 0.3 m height, 13 %) and the
+        # pipe's, which carry the soil above it (its 0.11 m of the 0.3 m width
+        # over the pipe's 0.11 m height; the pipe has 12 % of the section).
+        expected = SURCHARGE + 0.5 * (1.0 - POROSITY) * GRAIN_DENSITY * 9.81 * BOX_HEIGHT
+        mean_zz = float(np.mean(before["zz"]))
+        check(abs(mean_zz / expected - 1.0) < 0.3,
+              "the soil's mean vertical stress before the pull, %.2f kPa, is within 30 %% of surcharge + half the "
+              "weight, %.2f kPa" % (mean_zz / 1e3, expected / 1e3))
+    else:
+        check(False, "the report gives the soil stress along the box before the pull")
 
 
 def main():
