@@ -657,6 +657,15 @@ def write_report(results, case_name, wall_time, compare=()):
             for k, zone in enumerate(paper.ZONES):
                 cells.append("%.2f | %.2f" % (paper.PAPER_ZONES_PA[loc][k] / 1e3, pressures[zone][loc] / 1e3))
             lines.append("| %s | %.2f | %s |" % (loc, paper.HOEG_PA[loc] / 1e3, " | ".join(cells)))
+        lines += ["", "Against Hoeg's solution, the issue's criterion ±15 % (the paper's own), per zone:", "",
+                  "| location | Hoeg | " + " | ".join("fdcosim %s" % z for z in paper.ZONES) + " | within ±15 % |",
+                  "|---|---|" + "---|" * len(paper.ZONES) + "---|"]
+        for loc in paper.LOCATIONS:
+            hoeg = paper.HOEG_PA[loc]
+            devs = [pressures[zone][loc] / hoeg - 1.0 for zone in paper.ZONES]
+            lines.append("| %s | %.2f | %s | %d of %d zones |" % (
+                loc, hoeg / 1e3, " | ".join("%+.0f %%" % (100 * d) for d in devs),
+                sum(abs(d) <= 0.15 for d in devs), len(devs)))
         lines += ["", "![pressures](plots/initial_pressures.png)"]
     if profiles:
         lines += ["", "## Along the pipe (Figures 11-13)", "", "![profiles](plots/profiles.png)",

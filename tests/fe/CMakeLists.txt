@@ -5,6 +5,7 @@ set(fe_tests
   test_materials
   test_patch
   test_static_relaxation
+  test_ring_bending
   test_local_damping
   test_stable_step
   test_energy
