@@ -145,6 +145,8 @@ def main():
     second = os.path.join(work, "second")
     log1 = run(bin_dir, case, first, cache)
     check("stage packing: running" in log1, "the first run makes the packing stage")
+    check(os.path.exists(os.path.join(first, "summary.json")) and os.path.exists(os.path.join(first, "report.md")),
+          "the launcher wrote the report after the run (summary.json, report.md)")
 
     # 1. action = reaction at every exchange (trace.h5).
     with h5py.File(os.path.join(first, "trace.h5"), "r") as trace:
