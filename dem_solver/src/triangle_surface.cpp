@@ -181,7 +181,8 @@ void TriangleSurface::add_contact_forces(ParticleStore& particles, const StepCon
 }
 
 void TriangleSurface::set_advance_with_velocities(bool on) {
-  if (on && vertical_) throw std::logic_error("surface " + name_ + ": a prescribed motion and vertical freedom exclude each other");
+  if (on && vertical_)
+    throw std::logic_error("surface " + name_ + ": a prescribed motion and vertical freedom exclude each other");
   advance_with_velocities_ = on;
 }
 
