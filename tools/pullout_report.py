@@ -456,7 +456,7 @@ def plot_slab_stresses(frames, pull_force, section, out):
                    label="pull force / box section = %.1f kPa" % (pull_force / section / 1e3))
     ax.set_xlabel("x along the box (m); the pipe is pulled towards x_max")
     ax.set_ylabel("slab-average stress (kPa), compression +")
-    ax.set_title("Soil stress along the box (Love-Weber, slabs of the whole section)")
+    ax.set_title("Soil stress along the box (Love-Weber, slabs of the section less the pipe)")
     finish(fig, [ax], out, legend_size=7)
 
 
@@ -492,7 +492,7 @@ def slab_stress_summary(start, at_14, series, pipe, plots):
     return lines, summary
 
 
-def write_soil_figures(results, run, plots, series=None):
+def write_soil_figures(results, run, plots, series):
     """Figures 15 and 16 from the DEM snapshots: the report's lines, and the
     summary's numbers (None when the run wrote no snapshots)."""
     snapshots = load_snapshots(results)
@@ -533,11 +533,10 @@ def write_soil_figures(results, run, plots, series=None):
         lines += ["Mean normal force of the contacts within 2 d50 of the pipe over its front quarter: %.1f N "
                   "before the pull, %.1f N at %s." % (forces["pull_start"], forces["at_snapshot"],
                                                        snapshot_title(at_14)), ""]
-    if series is not None:
-        stress_lines, stresses = slab_stress_summary(start, at_14, series, pipe, plots)
-        lines += stress_lines
-        if stresses:
-            summary["stress_along_box"] = stresses
+    stress_lines, stresses = slab_stress_summary(start, at_14, series, pipe, plots)
+    lines += stress_lines
+    if stresses:
+        summary["stress_along_box"] = stresses
     if all(s["has_network_grid"] for s in snapshots):
         lines += ["ParaView: open `snapshots/particles.xdmf`, a time series; per time a `particles` grid "
                   "(Glyph it with scale by `radius` and colour it by `displacement`, measured from the first "

@@ -52,4 +52,5 @@ def box_of(snap):
 
 
 def has_contact_vectors(snap):
-    return snap.get("contact_normal") is not None and snap.get("shear_force") is not None
+    """Whether the snapshot holds what slab_stresses needs (older ones do not)."""
+    return all(snap.get(key) is not None for key in ("contact_normal", "shear_force", "overlap"))

@@ -41,14 +41,12 @@ import os
 import shutil
 import subprocess
 import sys
+import tomllib
 
 import h5py
 import numpy as np
 
 SURCHARGE = 5.6e3
-POROSITY = 0.46        # pullout_tiny.toml [dem.packing] porosity
-GRAIN_DENSITY = 2720.0
-BOX_HEIGHT = 0.3
 failures = []
 passes = []
 
@@ -77,7 +75,7 @@ def read_dem_series(out):
 SNAPSHOT_AT = 0.002  # m, [dem.output] snapshots_at of pullout_tiny.toml
 
 
-def check_snapshots(out, pull_speed, t_fe):
+def check_snapshots(out, pull_speed, t_fe, dem):
     import glob
     import xml.etree.ElementTree as ElementTree
     snapshots = {}
@@ -127,7 +125,8 @@ def check_snapshots(out, pull_speed, t_fe):
         # radius of branch each: 2 x 20 mm of the 0.3 m height, 13 %) and the
         # pipe's, which carry the soil above it (its 0.11 m of the 0.3 m width
         # over the pipe's 0.11 m height; the pipe has 12 % of the section).
-        expected = SURCHARGE + 0.5 * (1.0 - POROSITY) * GRAIN_DENSITY * 9.81 * BOX_HEIGHT
+        height = dem["box"]["size"][2]
+        expected = SURCHARGE + 0.5 * (1.0 - dem["packing"]["porosity"]) * dem["soil"]["density"] * 9.81 * height
         mean_zz = float(np.mean(before["zz"]))
         check(abs(mean_zz / expected - 1.0) < 0.3,
               "the soil's mean vertical stress before the pull, %.2f kPa, is within 30 %% of surcharge + half the "
@@ -225,7 +224,9 @@ def main():
     check(pull2.shape == pull.shape and np.array_equal(pull2, pull), "the rerun gives the same pull-force series")
 
     # 5. the snapshots of Figures 15-16, and the report's figures from them.
-    check_snapshots(first, speed, t_fe)
+    with open(case, "rb") as fh:
+        dem_section = tomllib.load(fh)["dem"]
+    check_snapshots(first, speed, t_fe, dem_section)
 
     # 7. the report compares runs: the identical rerun differs by exactly 0 %.
     report = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "pullout_report.py")

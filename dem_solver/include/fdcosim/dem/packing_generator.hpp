@@ -104,7 +104,8 @@ struct StageReport {
   /// How far a settling stand-in for the pipe has gone down, m (0: none or held).
   double pipe_settlement = 0.0;
   /// Its net vertical force (soil + weight) at the last step over the soil's
-  /// vertical force on it: 0 when it rests on the soil below.
+  /// vertical force on it: 0 when it rests on the soil below (and for a
+  /// stand-in held in place, which has no net force to report).
   double pipe_unbalanced = 0.0;
 };
 
