@@ -16,6 +16,7 @@ add_library(fdcosim_fe STATIC
   src/materials/linear_elastic.cpp
   src/materials/kondner_hyperbolic.cpp
   src/materials/material_registry.cpp
+  src/incompatible_modes.cpp
   src/internal_force.cpp
   src/tangent_stiffness.cpp
   src/explicit_solver.cpp

@@ -56,6 +56,12 @@ const char* to_string(EndSupport support) {
 FeSettings read_fe_settings(const Section& fe) {
   FeSettings settings;
   const auto degree = unsigned(fe.integer("degree", 1, 1, 2, "element degree: 1 = 8-node hexahedra (paper), 2 = 27-node"));
+  const bool incompatible_modes =
+      fe.boolean("incompatible_modes", degree == 1,
+                 "degree 1: add Wilson-Taylor internal bending modes, without which one element through the wall "
+                 "locks and the ring is 3.7 times too stiff (default true for degree 1)");
+  if (incompatible_modes && degree != 1)
+    fe.fail("incompatible_modes", "is for degree 1 (eight-node) elements; 27-node elements do not lock");
   settings.density = fe.number("density", 940.0, casefile::positive(),
                                "pipe density, kg/m^3 (not in the paper: typical MDPE, ISO 4437 926-940)");
   settings.kinematics = fe.boolean("finite_strain", false, "total Lagrangian finite-strain kinematics")
@@ -65,6 +71,7 @@ FeSettings read_fe_settings(const Section& fe) {
   const auto pipe = fe.optional_section("pipe");
   settings.pipe = pipe ? read_pipe(*pipe, degree) : PipeGeometry{};
   settings.pipe.degree = degree;
+  settings.pipe.incompatible_modes = incompatible_modes;
 
   if (const auto material = fe.optional_section("material")) {
     settings.material = make_material(*material);

@@ -37,6 +37,8 @@ void check_geometry(const PipeGeometry& g) {
     throw std::invalid_argument("pipe geometry: need >= 3 elements around and >= 1 along and through");
   if (g.degree != 1 && g.degree != 2)
     throw std::invalid_argument("pipe geometry: element degree must be 1 or 2");
+  if (g.incompatible_modes && g.degree != 1)
+    throw std::invalid_argument("pipe geometry: incompatible modes are for degree 1 (eight-node) elements");
 }
 
 // Vertices on the true circles; cell axes (radial, around, along) form a
@@ -156,6 +158,13 @@ PipeModel build_pipe_model(const PipeGeometry& geometry, double density) {
                                       dealii::update_values | dealii::update_JxW_values |
                                           dealii::update_quadrature_points);
 
+  // Incompatible modes need the Jacobian at the element centre (Taylor's
+  // constant-Jacobian form, incompatible_modes.hpp).
+  const dealii::QMidpoint<3> centre_quadrature;
+  dealii::FEValues<3> centre_values(mapping, scalar_fe, centre_quadrature,
+                                    dealii::update_inverse_jacobians | dealii::update_JxW_values);
+  const bool enhanced = geometry.incompatible_modes;
+
   const unsigned npe = scalar_fe.n_dofs_per_cell(), nq = quadrature.size();
   model.n_elements = tria.n_active_cells();
   model.nodes_per_element = npe;
@@ -163,6 +172,7 @@ PipeModel build_pipe_model(const PipeGeometry& geometry, double density) {
   model.element_nodes.resize(model.n_elements * npe);
   model.shape_gradients.resize(model.n_elements * nq * npe * 3);
   model.jxw.resize(model.n_elements * nq);
+  if (enhanced) model.enhanced_gradients.resize(model.n_elements * nq * 9);
   model.element_corners.resize(model.n_elements * 8);
   model.lumped_mass.assign(model.n_nodes, 0.0);
   model.outer_surface_weights.assign(model.n_nodes, 0.0);
@@ -192,6 +202,21 @@ PipeModel build_pipe_model(const PipeGeometry& geometry, double density) {
         const auto gradient = values.shape_grad(a, q);
         for (unsigned d = 0; d < 3; ++d) model.shape_gradients[((e * nq + q) * npe + a) * 3 + d] = gradient[d];
         model.lumped_mass[nodes[a]] += density * values.shape_value(a, q) * values.JxW(q);  // row sum
+      }
+    }
+    if (enhanced) {
+      centre_values.reinit(typename dealii::Triangulation<3>::cell_iterator(cell));
+      const double centre_determinant = centre_values.JxW(0) / centre_quadrature.weight(0);
+      const auto& centre_inverse = centre_values.inverse_jacobian(0);  // d xi_k / dX_J at the centre
+      for (unsigned q = 0; q < nq; ++q) {
+        const double determinant = values.JxW(q) / quadrature.weight(q);
+        const Point<3>& xi = quadrature.point(q);  // unit cell [0, 1]^3
+        for (unsigned k = 0; k < 3; ++k) {
+          // N_k = 1 - s^2 with s = 2 xi_k - 1: dN_k/dxi_k = -4 s.
+          const double slope = -4.0 * (2.0 * xi[k] - 1.0) * centre_determinant / determinant;
+          for (unsigned d = 0; d < 3; ++d)
+            model.enhanced_gradients[((e * nq + q) * 3 + k) * 3 + d] = slope * centre_inverse[k][d];
+        }
       }
     }
     for (unsigned f = 0; f < dealii::GeometryInfo<3>::faces_per_cell; ++f) {

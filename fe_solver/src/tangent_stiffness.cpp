@@ -77,11 +77,8 @@ void assemble_tangent_stiffness(const PipeModel& model, const InternalForce& int
   const unsigned npe = model.nodes_per_element, nq = model.quadrature_points_per_element;
   const Material& material = internal_force.material();
   const std::size_t n_history = material.n_history();
-  const bool finite = internal_force.kinematics() == Kinematics::finite_strain;
   std::vector<double>& values = stiffness.values();
   std::vector<double> t(npe * 27);  // T_a[i][k][L] = sum_J G_aJ A_iJkL
-  std::vector<double> history_copy(n_history);
-  Tangent81 c{};
   for (std::size_t e = 0; e < model.n_elements; ++e) {
     const std::uint32_t* nodes = &model.element_nodes[e * npe];
     for (unsigned q = 0; q < nq; ++q) {
@@ -91,30 +88,9 @@ void assemble_tangent_stiffness(const PipeModel& model, const InternalForce& int
       for (unsigned a = 0; a < npe; ++a)
         for (unsigned i = 0; i < 3; ++i)
           for (unsigned J = 0; J < 3; ++J) h[i][J] += displacement[3 * nodes[a] + i] * grad[3 * a + J];
-      const Sym6 strain = strain_from_gradient(h, internal_force.kinematics());
       const double* history = n_history ? &internal_force.history()[point * n_history] : nullptr;
-      material.tangent(strain, history, c);
-      double f[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-      if (finite)
-        for (unsigned i = 0; i < 3; ++i)
-          for (unsigned J = 0; J < 3; ++J) f[i][J] += h[i][J];
-      // A_iJkL = F_iI C_IJKL F_kK (for small strain F = I and A = C).
-      double a_tensor[81];
-      for (unsigned i = 0; i < 3; ++i)
-        for (unsigned J = 0; J < 3; ++J)
-          for (unsigned k = 0; k < 3; ++k)
-            for (unsigned L = 0; L < 3; ++L) {
-              double sum = 0.0;
-              for (unsigned I = 0; I < 3; ++I)
-                for (unsigned K = 0; K < 3; ++K) sum += f[i][I] * c[tangent_index(I, J, K, L)] * f[k][K];
-              a_tensor[tangent_index(i, J, k, L)] = sum;
-            }
-      Sym6 stress{};
-      if (finite) {
-        std::copy(history, history + n_history, history_copy.begin());  // stress() may update it
-        stress = material.stress(strain, n_history ? history_copy.data() : nullptr);
-      }
-      const double w = model.jxw[point];
+      double a_tensor[81];  // dP/dH times JxW, the initial-stress part included
+      weighted_stress_tangent(material, internal_force.kinematics(), h, history, model.jxw[point], a_tensor);
       for (unsigned a = 0; a < npe; ++a)
         for (unsigned i = 0; i < 3; ++i)
           for (unsigned k = 0; k < 3; ++k)
@@ -127,14 +103,10 @@ void assemble_tangent_stiffness(const PipeModel& model, const InternalForce& int
         for (unsigned b = 0; b < npe; ++b) {
           double* block = &values[stiffness.element_block(e, a, b)];
           const double* gb = &grad[3 * b];
-          double geometric = 0.0;  // G_a . S . G_b (initial-stress stiffness)
-          if (finite)
-            for (unsigned J = 0; J < 3; ++J)
-              for (unsigned L = 0; L < 3; ++L) geometric += grad[3 * a + J] * stress[sym_index(J, L)] * gb[L];
           for (unsigned i = 0; i < 3; ++i)
             for (unsigned k = 0; k < 3; ++k) {
               const double* tk = &t[a * 27 + (i * 3 + k) * 3];
-              block[3 * i + k] += w * (tk[0] * gb[0] + tk[1] * gb[1] + tk[2] * gb[2] + (i == k) * geometric);
+              block[3 * i + k] += tk[0] * gb[0] + tk[1] * gb[1] + tk[2] * gb[2];
             }
         }
     }

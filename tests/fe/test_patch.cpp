@@ -1,7 +1,9 @@
 // Patch test: a displacement field linear in X (constant strain) must be an
 // exact equilibrium state of the discretisation: the internal force vanishes
 // at every node not on the boundary, for curved (trapezoidal) hexahedra,
-// both element degrees, both kinematics and every material law (the stress
+// both element degrees, the eight-node element with and without its
+// incompatible modes (whose Taylor form must leave them at zero for a
+// uniform strain), both kinematics and every material law (the stress
 // is the same at every quadrature point). Exact up to round-off: the
 // tolerance 1e-10 of the largest nodal force is about 1e6 x machine epsilon,
 // allowing for sums over the 27 nodes of an element and 8 elements per node.
@@ -15,14 +17,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace fdcosim::fe {
 namespace {
 
 constexpr double gradient[3][3] = {{1.2e-3, -0.4e-3, 0.7e-3}, {0.3e-3, -0.5e-3, 0.2e-3}, {-0.6e-3, 0.1e-3, 0.9e-3}};
 
-PipeModel patch_mesh(unsigned degree) {
+PipeModel patch_mesh(unsigned degree, bool incompatible_modes = true) {
   PipeGeometry g;
+  g.incompatible_modes = degree == 1 && incompatible_modes;
   g.length = 0.3;
   g.elements_around = 6;
   g.elements_along = 3;
@@ -62,11 +66,11 @@ void expect_patch_passes(const PipeModel& model, const Material& law, Kinematics
 TEST(PatchTest, LinearFieldIsInEquilibriumForEveryLawDegreeAndKinematics) {
   const LinearElastic linear(550e6, 0.46);
   const KondnerHyperbolic kondner(550e6, 0.46, 9.0);
-  for (unsigned degree : {1u, 2u}) {
-    const PipeModel model = patch_mesh(degree);
+  for (const auto& [degree, modes] : {std::pair{1u, true}, std::pair{1u, false}, std::pair{2u, false}}) {
+    const PipeModel model = patch_mesh(degree, modes);
     for (const Material* law : {static_cast<const Material*>(&linear), static_cast<const Material*>(&kondner)})
       for (Kinematics kinematics : {Kinematics::small_strain, Kinematics::finite_strain}) {
-        SCOPED_TRACE("degree " + std::to_string(degree) + ", " + law->name() +
+        SCOPED_TRACE("degree " + std::to_string(degree) + (modes ? " with incompatible modes, " : ", ") + law->name() +
                      (kinematics == Kinematics::finite_strain ? ", finite strain" : ", small strain"));
         expect_patch_passes(model, *law, kinematics);
       }

@@ -83,6 +83,7 @@ TEST(PipeMesh, QuadraticElementsFollowTheCircle) {
   g.elements_along = 4;
   g.length = 0.4;
   g.degree = 2;
+  g.incompatible_modes = false;
   const PipeModel model = build_pipe_model(g, 1000.0);
   EXPECT_EQ(model.nodes_per_element, 27u);
   EXPECT_EQ(model.n_nodes, 3u * 32u * 9u);

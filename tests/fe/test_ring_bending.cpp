@@ -5,13 +5,15 @@
 // D_w = E t³ / (12 (1 − ν²)) the wall's bending stiffness in cylindrical
 // bending). This is what lets a buried flexible pipe ovalise and the soil
 // arch over it: Hoeg's pressures (paper Table 3) depend on it.
-// - Quadratic (27-node) elements: within 10 % of the thin-ring value (the
-//   16-sided mesh, the wall's t/R = 0.2, through which the thin-ring value
-//   is itself about 5 % off, and the local indentation under the line load).
-// - Trilinear (8-node, the paper's) elements, one through the wall: stiffer
-//   by shear locking (the 20 mm × 10 mm elements cannot bend without
+// - Quadratic (27-node) elements, and trilinear ones with their Wilson-
+//   Taylor incompatible modes (the default for degree 1): within 10 % of the
+//   thin-ring value (the 16-sided mesh, the wall's t/R = 0.2, through which
+//   the thin-ring value is itself about 5 % off, and the local indentation
+//   under the line load).
+// - Plain trilinear (8-node, the paper's) elements, one through the wall:
+//   stiffer by shear locking (the 20 mm x 10 mm elements cannot bend without
 //   shearing). The test states how much: between 2 and 10 times as stiff,
-//   the range for linear hexahedra of aspect ratio 2 with ν = 0.46.
+//   the range for linear hexahedra of aspect ratio 2 with nu = 0.46.
 #include "fe_test_support.hpp"
 
 #include <fdcosim/fe/pipe_simulation.hpp>
@@ -28,10 +30,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // ΔD of the FE ring under line loads of `per_length` N/m, relaxed.
-double diameter_change(unsigned degree, double per_length, double& thin_ring) {
+double diameter_change(const std::string& element, double per_length, double& thin_ring) {
   PipeSimulation simulation(testing::settings_from(R"(
 [fe]
-degree = )" + std::to_string(degree) + R"(
+)" + element + R"(
 [fe.pipe]
 length = 0.4
 elements_along = 8
@@ -71,16 +73,24 @@ ratio = 1.0
 
 TEST(RingBending, QuadraticElementsOvaliseAsTheThinRing) {
   double thin_ring = 0.0;
-  const double change = diameter_change(2, 1000.0, thin_ring);
+  const double change = diameter_change("degree = 2", 1000.0, thin_ring);
   std::printf("degree 2: diameter change %.4g m, thin ring %.4g m, ratio %.3f\n", change, thin_ring,
               change / thin_ring);
   EXPECT_NEAR(change / thin_ring, 1.0, 0.10);
 }
 
-TEST(RingBending, TrilinearElementsLockInBending) {
+TEST(RingBending, TrilinearElementsWithIncompatibleModesOvaliseAsTheThinRing) {
   double thin_ring = 0.0;
-  const double change = diameter_change(1, 1000.0, thin_ring);
-  std::printf("degree 1: diameter change %.4g m, thin ring %.4g m, ratio %.3f\n", change, thin_ring,
+  const double change = diameter_change("degree = 1", 1000.0, thin_ring);
+  std::printf("degree 1, incompatible modes: diameter change %.4g m, thin ring %.4g m, ratio %.3f\n", change,
+              thin_ring, change / thin_ring);
+  EXPECT_NEAR(change / thin_ring, 1.0, 0.10);
+}
+
+TEST(RingBending, PlainTrilinearElementsLockInBending) {
+  double thin_ring = 0.0;
+  const double change = diameter_change("degree = 1\nincompatible_modes = false", 1000.0, thin_ring);
+  std::printf("degree 1, plain: diameter change %.4g m, thin ring %.4g m, ratio %.3f\n", change, thin_ring,
               change / thin_ring);
   EXPECT_GT(change / thin_ring, 0.1);
   EXPECT_LT(change / thin_ring, 0.5);

@@ -2,7 +2,7 @@
 // default, range and meaning declared once (in src/fe_case.cpp). Only this
 // reader and the material registry touch the case file.
 //
-// [fe]                       degree, density, finite_strain
+// [fe]                       degree, incompatible_modes, density, finite_strain
 // [fe.pipe]                  geometry and mesh (paper section 3.1)
 // [fe.material]              law = "linear_elastic" | "kondner" and its parameters
 // [fe.damping]               ratio (paper Table 2: 0.2), reference_frequency, local

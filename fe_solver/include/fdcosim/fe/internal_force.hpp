@@ -2,12 +2,18 @@
 // from the precomputed quadrature data of PipeModel. Nothing is allocated or
 // reinitialised per call.
 //
+// Eight-node models built with incompatible modes also carry each element's
+// nine internal modes (incompatible_modes.hpp); compute() then solves them
+// element by element, so successive calls must follow the motion (as the
+// explicit loop's do).
+//
 // Kinematics:
 // - small strain: eps = sym(grad u), stress = Cauchy, f_a = int sigma grad N_a dV;
 // - finite strain (total Lagrangian): F = I + Grad u, E = (F^T F - I)/2,
 //   S = material(E), f_a = int F S Grad N_a dV0 (first Piola-Kirchhoff P = F S).
 #pragma once
 
+#include <fdcosim/fe/incompatible_modes.hpp>
 #include <fdcosim/fe/material.hpp>
 #include <fdcosim/fe/pipe_model.hpp>
 
@@ -22,24 +28,50 @@ class InternalForce {
   InternalForce(const PipeModel& model, const Material& material, Kinematics kinematics);
 
   /// force = f_int(displacement); both hold 3 values per node. The material
-  /// history of every quadrature point is advanced to this state.
+  /// history of every quadrature point, and the internal modes of every
+  /// element, are advanced to this state.
   void compute(const double* displacement, double* force);
 
   const std::vector<double>& history() const { return history_; }
+  /// The internal modes alpha_ik of every element (9 each; empty without).
+  const std::vector<double>& mode_amplitudes() const { return mode_amplitudes_; }
+  /// The relative mode residual |R| / |f_e| an element is solved to (plus
+  /// the residual of a 1e-12 E_i stress, below which round-off rules).
+  static constexpr double mode_tolerance = 1e-6;
   Kinematics kinematics() const { return kinematics_; }
   const Material& material() const { return material_; }
 
  private:
   template <unsigned NodesPerElement>
   void compute_for(const double* displacement, double* force);
+  void compute_with_modes(const double* displacement, double* force);
+  // Element e's nodal forces f and mode residual r at displacement u and
+  // modes alpha; history is that of its quadrature points (updated).
+  // d R / d alpha of element e (9 x 9, row-major) at u and alpha.
+  void mode_tangent(std::size_t e, const double (&u)[8][3], const double* alpha, const double* history,
+                    double* k_aa) const;
+  void evaluate_enhanced_element(std::size_t e, const double (&u)[8][3], const double* alpha, double* history,
+                                 double (&f)[8][3], double* r) const;
 
   const PipeModel& model_;
   const Material& material_;
   Kinematics kinematics_;
   std::vector<double> history_;  // n_history per quadrature point
+  IncompatibleModeMatrices modes_;
+  std::vector<double> mode_amplitudes_;     // alpha, 9 per element
+  std::vector<double> mode_residuals_;      // R(alpha) at the last call, 9 per element
+  std::vector<double> last_displacement_;   // the displacement of the last call
+  std::vector<double> history_scratch_;     // one element's history while its modes are solved
+  std::vector<double> mode_residual_floor_;  // per element: residual of round-off-level stress
 };
 
 /// The strain measure of `kinematics` from the displacement gradient H = Grad u.
 Sym6 strain_from_gradient(const double (&gradient)[3][3], Kinematics kinematics);
+
+/// a = w dP/dH at H = `gradient` (index tangent_index(i, J, k, L)): the
+/// material tangent F C F^T and, for finite strain, the initial-stress part
+/// delta_ik S_JL. `history` is read, not changed.
+void weighted_stress_tangent(const Material& material, Kinematics kinematics, const double (&gradient)[3][3],
+                             const double* history, double w, double (&a)[81]);
 
 }  // namespace fdcosim::fe

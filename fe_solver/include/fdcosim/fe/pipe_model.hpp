@@ -29,6 +29,10 @@ struct PipeGeometry {
   unsigned elements_along = 77;
   unsigned elements_through = 1;
   unsigned degree = 1;  // 1: eight-node hexahedra (paper); 2: 27-node
+  // Degree 1 only: add the nine internal bending modes of Wilson and Taylor
+  // (incompatible_modes.hpp), which lift the plain element's shear locking
+  // in ring bending.
+  bool incompatible_modes = true;
   // Where the axis lies in the frame of a coupled scene (the DEM box), m.
   // The FE model itself keeps its axis at y = z = 0; only what is exchanged
   // with the coupler (interface coordinates and positions) is shifted.
@@ -68,6 +72,9 @@ struct PipeModel {
   std::vector<std::uint32_t> element_nodes;  // n_elements * nodes_per_element
   std::vector<double> shape_gradients;       // [element][q][node][3]
   std::vector<double> jxw;                   // [element][q]
+  /// With incompatible modes: G_kJ of the three bubble modes k at each
+  /// quadrature point (incompatible_modes.hpp); empty otherwise.
+  std::vector<double> enhanced_gradients;  // [element][q][mode][3]
   /// The 8 corner nodes of each element in VTK/XDMF hexahedron order.
   std::vector<std::uint32_t> element_corners;
 

@@ -48,7 +48,10 @@ class NodalBlockMatrix {
 };
 
 /// K_T(u): material tangent plus, for finite strain, the geometric
-/// (initial-stress) stiffness.
+/// (initial-stress) stiffness. With incompatible modes this is the element
+/// without them: condensing the modes only subtracts a positive
+/// semi-definite part, so its eigenvalues bound the condensed element's and
+/// the stable step taken from it stays safe.
 void assemble_tangent_stiffness(const PipeModel& model, const InternalForce& internal_force,
                                 const double* displacement, NodalBlockMatrix& stiffness);
 
