@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
     const char* fe_section;
   } configurations[] = {
       {"paper pipe, linear elastic, small strain", "[fe]\n"},
+      {"paper pipe, plain eight-node elements (no incompatible modes)", "[fe]\nincompatible_modes = false\n"},
       {"paper pipe, kondner, small strain", "[fe.material]\nlaw = \"kondner\"\n"},
       {"paper pipe, linear elastic, finite strain", "[fe]\nfinite_strain = true\n"},
       {"paper pipe, 2 elements through the wall", "[fe.pipe]\nelements_through = 2\n"},

@@ -221,19 +221,19 @@ void InternalForce::compute_with_modes(const double* displacement, double* force
     double* residual = &mode_residuals_[e * n_alpha];
     const double* k_inverse = &modes_.mode_stiffness_inverse[e * n_alpha * n_alpha];
     const double* k_au = &modes_.mode_coupling[e * n_alpha * n_u];
-    double predicted[n_alpha];
     // Predictor: alpha -= K_aa^-1 (R left by the last call + K_au du), the
     // elastic linearisation of the modes' equilibrium about the last state.
+    double rhs[n_alpha];
     for (unsigned row = 0; row < n_alpha; ++row) {
-      double rhs = 0.0;
-      for (unsigned c = 0; c < n_alpha; ++c) {
-        double r = residual[c];
-        for (unsigned b = 0; b < n_u; ++b) r += k_au[c * n_u + b] * du[b];
-        rhs += k_inverse[row * n_alpha + c] * r;
-      }
-      predicted[row] = rhs;
+      double r = residual[row];
+      for (unsigned b = 0; b < n_u; ++b) r += k_au[row * n_u + b] * du[b];
+      rhs[row] = r;
     }
-    for (unsigned row = 0; row < n_alpha; ++row) alpha[row] -= predicted[row];
+    for (unsigned row = 0; row < n_alpha; ++row) {
+      double step = 0.0;
+      for (unsigned c = 0; c < n_alpha; ++c) step += k_inverse[row * n_alpha + c] * rhs[c];
+      alpha[row] -= step;
+    }
     double* committed = n_history ? &history_[e * nq * n_history] : nullptr;
     double f[8][3];
     for (unsigned iteration = 0;; ++iteration) {
