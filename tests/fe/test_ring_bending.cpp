@@ -30,7 +30,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // ΔD of the FE ring under line loads of `per_length` N/m, relaxed.
-double diameter_change(const std::string& element, double per_length, double& thin_ring) {
+// `element` goes into [fe], `material` (optional) is a [fe.material] table.
+double diameter_change(const std::string& element, double per_length, double& thin_ring,
+                       const std::string& material = "") {
   PipeSimulation simulation(testing::settings_from(R"(
 [fe]
 )" + element + R"(
@@ -42,7 +44,7 @@ leading_end = "free"
 trailing_end = "axial"
 [fe.damping]
 ratio = 1.0
-)"));
+)" + material));
   const PipeModel& model = simulation.model();
   const InterfaceMesh& mesh = model.interface;
   const std::size_t crown = nearest_line_around(mesh, 90.0), invert = nearest_line_around(mesh, 270.0);
@@ -94,6 +96,29 @@ TEST(RingBending, PlainTrilinearElementsLockInBending) {
               change / thin_ring);
   EXPECT_GT(change / thin_ring, 0.1);
   EXPECT_LT(change / thin_ring, 0.5);
+}
+
+}  // namespace
+}  // namespace fdcosim::fe
+
+namespace fdcosim::fe {
+namespace {
+
+// The Newton path of the incompatible modes: the Kondner pipe (eq. 14,
+// eta = 9) bent to wall strains of about 1e-3 has a secant modulus within
+// 1 % of E_i, so it must ovalise as the linear pipe within 2 %; a mode
+// solve that stopped short, or drifted from step to step, would not.
+TEST(RingBending, KondnerPipeAtSmallStrainOvalisesAsTheLinearOne) {
+  double thin_ring = 0.0;
+  const double linear = diameter_change("degree = 1", 1000.0, thin_ring);
+  const double kondner = diameter_change("degree = 1", 1000.0, thin_ring, R"(
+[fe.material]
+law = "kondner"
+eta = 9.0
+)");
+  std::printf("degree 1, incompatible modes: kondner / linear diameter change %.4f\n", kondner / linear);
+  EXPECT_GT(kondner / linear, 1.0);  // the law only softens
+  EXPECT_LT(kondner / linear, 1.02);
 }
 
 }  // namespace
