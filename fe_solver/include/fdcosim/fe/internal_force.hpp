@@ -33,11 +33,6 @@ class InternalForce {
   void compute(const double* displacement, double* force);
 
   const std::vector<double>& history() const { return history_; }
-  /// The internal modes alpha_ik of every element (9 each; empty without).
-  const std::vector<double>& mode_amplitudes() const { return mode_amplitudes_; }
-  /// The relative mode residual |R| / |f_e| an element is solved to (plus
-  /// the residual of a 1e-12 E_i stress, below which round-off rules).
-  static constexpr double mode_tolerance = 1e-6;
   Kinematics kinematics() const { return kinematics_; }
   const Material& material() const { return material_; }
 
@@ -45,13 +40,17 @@ class InternalForce {
   template <unsigned NodesPerElement>
   void compute_for(const double* displacement, double* force);
   void compute_with_modes(const double* displacement, double* force);
-  // Element e's nodal forces f and mode residual r at displacement u and
-  // modes alpha; history is that of its quadrature points (updated).
   // d R / d alpha of element e (9 x 9, row-major) at u and alpha.
   void mode_tangent(std::size_t e, const double (&u)[8][3], const double* alpha, const double* history,
                     double* k_aa) const;
+  // Element e's nodal forces f and mode residual r at displacement u and
+  // modes alpha; history is that of its quadrature points (updated).
   void evaluate_enhanced_element(std::size_t e, const double (&u)[8][3], const double* alpha, double* history,
                                  double (&f)[8][3], double* r) const;
+
+  // The relative mode residual |R| / |f_e| an element is solved to (plus
+  // the residual of a 1e-12 E_i stress, below which round-off rules).
+  static constexpr double mode_tolerance = 1e-6;
 
   const PipeModel& model_;
   const Material& material_;
