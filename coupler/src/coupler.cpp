@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <optional>
@@ -519,7 +520,14 @@ Coupler::Coupler(zmq::context_t& context, CouplerConfig config)
   socket_.set(zmq::sockopt::heartbeat_timeout, 3000);
 }
 
-Coupler::~Coupler() = default;
+Coupler::~Coupler() {
+  // The run is over (or failed): nobody connects any more, and a result
+  // folder should hold results, not a dead socket.
+  if (!ipc_file_.empty()) {
+    std::error_code ignored;
+    std::filesystem::remove(ipc_file_, ignored);
+  }
+}
 
 std::string Coupler::bind(const std::string& endpoint) {
   try {
@@ -527,7 +535,9 @@ std::string Coupler::bind(const std::string& endpoint) {
   } catch (const zmq::error_t& error) {
     throw CouplerFailure("cannot bind " + endpoint + ": " + error.what());
   }
-  return socket_.get(zmq::sockopt::last_endpoint);
+  const std::string bound = socket_.get(zmq::sockopt::last_endpoint);
+  if (bound.rfind("ipc://", 0) == 0) ipc_file_ = bound.substr(6);
+  return bound;
 }
 
 CouplerSummary Coupler::run() {

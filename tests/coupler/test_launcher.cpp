@@ -81,6 +81,9 @@ TEST_F(Launcher, CoupledRunCompletesAndKeepsTheLogs) {
   EXPECT_TRUE(contains(output, "[fe] fdcosim-fe: done, 200 steps")) << output;
   EXPECT_TRUE(contains(output, "fdcosim: run complete")) << output;
   for (const char* log : {"coupler.log", "fe.log", "dem.log"}) EXPECT_TRUE(fs::exists(root_ / "out" / "logs" / log)) << log;
+  // The default endpoint is an ipc socket in the output folder; the coupler
+  // removes it when it is done, so the folder holds results only.
+  EXPECT_FALSE(fs::exists(root_ / "out" / "coupler.ipc"));
 }
 
 TEST_F(Launcher, CoupledRunOverTcpCompletes) {

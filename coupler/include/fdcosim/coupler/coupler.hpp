@@ -74,7 +74,8 @@ class Coupler {
   Coupler& operator=(const Coupler&) = delete;
 
   /// Binds the ROUTER; returns the endpoint actually bound (a tcp port "*"
-  /// is resolved), which is what solvers connect to.
+  /// is resolved), which is what solvers connect to. An ipc socket file is
+  /// removed again when the coupler is destroyed (libzmq 4.3 leaves it).
   std::string bind(const std::string& endpoint);
 
   /// The whole run, handshake to the last done. Throws CouplerFailure.
@@ -85,6 +86,7 @@ class Coupler {
   zmq::context_t& context_;
   CouplerConfig config_;
   zmq::socket_t socket_;
+  std::string ipc_file_;  ///< the socket file bound, "" for tcp and inproc
 };
 
 }  // namespace fdcosim::coupler
