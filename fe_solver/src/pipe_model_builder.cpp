@@ -37,7 +37,7 @@ void check_geometry(const PipeGeometry& g) {
     throw std::invalid_argument("pipe geometry: need >= 3 elements around and >= 1 along and through");
   if (g.degree != 1 && g.degree != 2)
     throw std::invalid_argument("pipe geometry: element degree must be 1 or 2");
-  if (g.incompatible_modes && g.degree != 1)
+  if (g.incompatible_modes.value_or(false) && g.degree != 1)
     throw std::invalid_argument("pipe geometry: incompatible modes are for degree 1 (eight-node) elements");
 }
 
@@ -163,7 +163,7 @@ PipeModel build_pipe_model(const PipeGeometry& geometry, double density) {
   const dealii::QMidpoint<3> centre_quadrature;
   dealii::FEValues<3> centre_values(mapping, scalar_fe, centre_quadrature,
                                     dealii::update_inverse_jacobians | dealii::update_JxW_values);
-  const bool enhanced = geometry.incompatible_modes;
+  const bool enhanced = geometry.uses_incompatible_modes();
 
   const unsigned npe = scalar_fe.n_dofs_per_cell(), nq = quadrature.size();
   model.n_elements = tria.n_active_cells();

@@ -82,8 +82,7 @@ TEST(PipeMesh, QuadraticElementsFollowTheCircle) {
   PipeGeometry g;
   g.elements_along = 4;
   g.length = 0.4;
-  g.degree = 2;
-  g.incompatible_modes = false;
+  g.degree = 2;  // incompatible modes unset: off for 27-node elements
   const PipeModel model = build_pipe_model(g, 1000.0);
   EXPECT_EQ(model.nodes_per_element, 27u);
   EXPECT_EQ(model.n_nodes, 3u * 32u * 9u);
@@ -97,6 +96,23 @@ TEST(PipeMesh, QuadraticElementsFollowTheCircle) {
 TEST(PipeMesh, RejectsImpossibleGeometry) {
   PipeGeometry g;
   g.wall_thickness = 0.06;
+  EXPECT_THROW(build_pipe_model(g, 940.0), std::invalid_argument);
+}
+
+// The incompatible modes follow the degree unless set: on for the eight-node
+// element, which locks without them, off for the 27-node one, and refused
+// when asked for with degree 2.
+TEST(PipeMesh, IncompatibleModesFollowTheDegreeUnlessSet) {
+  PipeGeometry g;
+  g.elements_along = 2;
+  g.length = 0.1;
+  EXPECT_FALSE(build_pipe_model(g, 940.0).enhanced_gradients.empty());
+  g.incompatible_modes = false;
+  EXPECT_TRUE(build_pipe_model(g, 940.0).enhanced_gradients.empty());
+  g.degree = 2;
+  g.incompatible_modes.reset();
+  EXPECT_TRUE(build_pipe_model(g, 940.0).enhanced_gradients.empty());
+  g.incompatible_modes = true;
   EXPECT_THROW(build_pipe_model(g, 940.0), std::invalid_argument);
 }
 

@@ -17,6 +17,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace fdcosim::fe {
@@ -29,10 +30,12 @@ struct PipeGeometry {
   unsigned elements_along = 77;
   unsigned elements_through = 1;
   unsigned degree = 1;  // 1: eight-node hexahedra (paper); 2: 27-node
-  // Degree 1 only: add the nine internal bending modes of Wilson and Taylor
-  // (incompatible_modes.hpp), which lift the plain element's shear locking
-  // in ring bending.
-  bool incompatible_modes = true;
+  // Add the nine internal bending modes of Wilson and Taylor
+  // (incompatible_modes.hpp), which lift the eight-node element's shear
+  // locking in ring bending. Unset: on for degree 1, off for degree 2 (the
+  // 27-node element does not lock); true with degree 2 is refused.
+  std::optional<bool> incompatible_modes;
+  bool uses_incompatible_modes() const { return incompatible_modes.value_or(degree == 1); }
   // Where the axis lies in the frame of a coupled scene (the DEM box), m.
   // The FE model itself keeps its axis at y = z = 0; only what is exchanged
   // with the coupler (interface coordinates and positions) is shifted.
