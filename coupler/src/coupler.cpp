@@ -13,6 +13,7 @@
 
 #include <zmq_addon.hpp>
 
+#include "fdcosim/coupler/endpoints.hpp"
 #include "fdcosim/coupler/interface_map.hpp"
 #include "fdcosim/coupler/timeline.hpp"
 #include "fdcosim/coupler/trace.hpp"
@@ -536,7 +537,7 @@ std::string Coupler::bind(const std::string& endpoint) {
     throw CouplerFailure("cannot bind " + endpoint + ": " + error.what());
   }
   const std::string bound = socket_.get(zmq::sockopt::last_endpoint);
-  if (bound.rfind("ipc://", 0) == 0) ipc_file_ = bound.substr(6);
+  ipc_file_ = ipc_socket_file(bound);
   return bound;
 }
 

@@ -18,4 +18,9 @@ std::string connect_endpoint(const std::string& bound) {
   return bound;
 }
 
+std::string ipc_socket_file(const std::string& endpoint) {
+  const std::string scheme = "ipc://";
+  return endpoint.rfind(scheme, 0) == 0 ? endpoint.substr(scheme.size()) : std::string();
+}
+
 }  // namespace fdcosim::coupler

@@ -56,8 +56,10 @@ const char* to_string(EndSupport support) {
 FeSettings read_fe_settings(const Section& fe) {
   FeSettings settings;
   const auto degree = unsigned(fe.integer("degree", 1, 1, 2, "element degree: 1 = 8-node hexahedra (paper), 2 = 27-node"));
+  PipeGeometry element;  // the default of the modes follows the degree (pipe_model.hpp)
+  element.degree = degree;
   const bool incompatible_modes =
-      fe.boolean("incompatible_modes", degree == 1,
+      fe.boolean("incompatible_modes", element.uses_incompatible_modes(),
                  "degree 1: add Wilson-Taylor internal bending modes, without which one element through the wall "
                  "locks and the ring is 3.7 times too stiff (default true for degree 1)");
   if (incompatible_modes && degree != 1)

@@ -45,5 +45,13 @@ TEST(Endpoints, WildcardBecomesLoopbackAndLongIpcPathsFallBack) {
   EXPECT_LE(coupler::default_endpoint(deep).size() - 6, 107u);
 }
 
+// The file the coupler removes after a run is the ipc endpoint's path, and
+// nothing for the other transports.
+TEST(Endpoints, IpcSocketFileIsThePathOfAnIpcEndpointOnly) {
+  EXPECT_EQ(coupler::ipc_socket_file("ipc:///r/coupler.ipc"), "/r/coupler.ipc");
+  EXPECT_EQ(coupler::ipc_socket_file("tcp://127.0.0.1:5555"), "");
+  EXPECT_EQ(coupler::ipc_socket_file("inproc://coupler"), "");
+}
+
 }  // namespace
 }  // namespace fdcosim::launcher

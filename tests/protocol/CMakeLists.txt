@@ -7,7 +7,7 @@ gtest_discover_tests(test_protocol_codec DISCOVERY_TIMEOUT 30 PROPERTIES LABELS 
 set(fuzz_sources test_fuzz.cpp ${FDCOSIM_PROTOCOL_SOURCES} ${FDCOSIM_PARTICIPANT_SOURCES}
     ${PROJECT_SOURCE_DIR}/coupler/src/coupler.cpp ${PROJECT_SOURCE_DIR}/coupler/src/interface_map.cpp
     ${PROJECT_SOURCE_DIR}/coupler/src/timeline.cpp ${PROJECT_SOURCE_DIR}/coupler/src/trace.cpp
-    ${PROJECT_SOURCE_DIR}/coupler/src/settings.cpp)
+    ${PROJECT_SOURCE_DIR}/coupler/src/settings.cpp ${PROJECT_SOURCE_DIR}/coupler/src/endpoints.cpp)
 add_executable(test_protocol_fuzz ${fuzz_sources})
 target_include_directories(test_protocol_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/protocol/include ${PROJECT_SOURCE_DIR}/coupler/include)
 target_compile_definitions(test_protocol_fuzz PRIVATE FDCOSIM_VERSION="${PROJECT_VERSION}")

@@ -15,4 +15,8 @@ std::string default_endpoint(const std::filesystem::path& output_dir);
 /// a tcp wildcard address (0.0.0.0, *) becomes 127.0.0.1.
 std::string connect_endpoint(const std::string& bound);
 
+/// The socket file of an ipc endpoint ("ipc:///r/coupler.ipc" gives
+/// "/r/coupler.ipc"); empty for tcp and inproc.
+std::string ipc_socket_file(const std::string& endpoint);
+
 }  // namespace fdcosim::coupler
