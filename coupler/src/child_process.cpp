@@ -1,12 +1,14 @@
 #include "fdcosim/launcher/child_process.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 
 namespace fdcosim::launcher {
@@ -79,6 +81,25 @@ std::string ChildProcess::describe_exit() const {
   if (WIFSIGNALED(raw_status_))
     return "killed by signal " + std::to_string(WTERMSIG(raw_status_)) + " (" + ::strsignal(WTERMSIG(raw_status_)) + ")";
   return "exit status " + std::to_string(*status_);
+}
+
+int run_to_end(const std::vector<std::string>& argv, std::string& output) {
+  ChildProcess child(std::filesystem::path(argv[0]).filename().string(), argv, 0);
+  std::vector<pollfd> fds = {{child.stdout_fd(), POLLIN, 0}, {child.stderr_fd(), POLLIN, 0}};
+  while (fds[0].fd >= 0 || fds[1].fd >= 0) {
+    ::poll(fds.data(), fds.size(), 1000);
+    for (auto& fd : fds) {
+      if (fd.fd < 0 || !(fd.revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      char buffer[4096];
+      const ssize_t n = ::read(fd.fd, buffer, sizeof buffer);
+      if (n <= 0)
+        fd.fd = -1;
+      else
+        output.append(buffer, static_cast<std::size_t>(n));
+    }
+  }
+  while (child.running()) ::usleep(10000);
+  return *child.poll_exit();
 }
 
 }  // namespace fdcosim::launcher

@@ -292,27 +292,6 @@ class Runner {
   Clock::time_point begin_, last_plain_progress_;
 };
 
-/// Runs a program to its end, returning its exit status and all its output.
-int run_to_end(const std::vector<std::string>& argv, std::string& output) {
-  ChildProcess child(std::filesystem::path(argv[0]).filename().string(), argv, 0);
-  std::vector<pollfd> fds = {{child.stdout_fd(), POLLIN, 0}, {child.stderr_fd(), POLLIN, 0}};
-  while (fds[0].fd >= 0 || fds[1].fd >= 0) {
-    ::poll(fds.data(), fds.size(), 1000);
-    for (auto& fd : fds) {
-      if (fd.fd < 0 || !(fd.revents & (POLLIN | POLLHUP | POLLERR))) continue;
-      char buffer[4096];
-      const ssize_t n = ::read(fd.fd, buffer, sizeof buffer);
-      if (n <= 0)
-        fd.fd = -1;
-      else
-        output.append(buffer, static_cast<std::size_t>(n));
-    }
-  }
-  while (child.running()) ::usleep(10000);
-  return *child.poll_exit();
-}
-
-
 /// `[report] script = "pullout"` or `"triaxial"`: after a successful run the
 /// launcher writes the scene's report (the pull-out's summary.json, report.md
 /// and plots/; the triaxial test's triaxial.png) with the matching
@@ -461,7 +440,9 @@ int run_case(const RunOptions& options) {
   RunPlan main_run;
   if (!stages.empty()) {
     const StageCache cache(options.stage_cache ? *options.stage_cache : StageCache::default_root());
-    const auto executable_of = [&](const std::string& solver) { return executable(options.bin_dir, "fdcosim-" + solver); };
+    const auto version_of = [&](const StagePlan& plan) {
+      return declared_stage_version(executable(options.bin_dir, "fdcosim-" + plan.solver), plan.name);
+    };
     const auto run_stage = [&](const StagePlan& plan, const std::vector<std::string>& earlier,
                                const std::filesystem::path& folder) {
       RunPlan stage_run;
@@ -472,7 +453,7 @@ int run_case(const RunOptions& options) {
       return Runner(options, resolved, stage_run).run();
     };
     const PreparedStages prepared =
-        prepare_stages(file, stages, cache, executable_of, run_stage, options.fresh_stages, std::cout);
+        prepare_stages(file, stages, cache, version_of, run_stage, options.fresh_stages, std::cout);
     if (prepared.status != 0) return prepared.status;
     main_run.solver_args = prepared.solver_args;
     if (options.signal_received && options.signal_received->load()) return 130;

@@ -49,7 +49,8 @@ std::string read_bytes(const fs::path& file) {
 std::string stage_key(const StageInputs& inputs) {
   Fnv1a64 hash;
   hash.add_field(inputs.stage);
-  hash.add_field(inputs.producer_version);
+  hash.add_field(inputs.producer);
+  hash.add_field(inputs.stage_version);
   for (const auto& text : inputs.texts) hash.add_field(text);
   for (const auto& file : inputs.files) hash.add_field(read_bytes(file));
   return hash.hex();
@@ -86,7 +87,8 @@ fs::path StageCache::commit(const std::string& stage, const std::string& key, co
   partial += ".partial";
   {
     std::ofstream manifest(partial / "manifest.txt");
-    manifest << "stage " << stage << "\nkey " << key << "\nproducer " << inputs.producer_version << "\n";
+    manifest << "stage " << stage << "\nkey " << key << "\nproducer " << inputs.producer
+             << "\nstage_version " << inputs.stage_version << "\n";
     for (const auto& file : inputs.files) manifest << "input_file " << file.string() << "\n";
     if (!manifest) throw std::runtime_error("stage cache: cannot write " + (partial / "manifest.txt").string());
   }

@@ -1,6 +1,11 @@
 #include "fdcosim/launcher/stage_pipeline.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <set>
+#include <stdexcept>
+
+#include "fdcosim/launcher/child_process.hpp"
 
 namespace fdcosim::launcher {
 
@@ -56,31 +61,53 @@ std::string section_text(const casefile::Section& root, const std::string& dotte
 
 }  // namespace
 
+std::string declared_stage_version(const std::filesystem::path& solver, const std::string& stage) {
+  const std::string command = solver.filename().string() + " --stage-version " + stage;
+  if (!std::filesystem::exists(solver))
+    throw std::runtime_error(command + ": " + solver.string() + " is not built");
+  std::string output;
+  const int status = run_to_end({solver.string(), "--stage-version", stage}, output);
+  std::size_t begin = 0, end = output.size();
+  while (begin < end && std::isspace(static_cast<unsigned char>(output[begin]))) ++begin;
+  while (end > begin && std::isspace(static_cast<unsigned char>(output[end - 1]))) --end;
+  const std::string version = output.substr(begin, end - begin);
+  const bool one_word = !version.empty() && std::none_of(version.begin(), version.end(), [](char c) {
+    return std::isspace(static_cast<unsigned char>(c));
+  });
+  if (status != 0 || !one_word) {
+    const std::string what = status != 0 ? "failed (exit " + std::to_string(status) + ")" : "printed no version";
+    throw std::runtime_error(command + " " + what + (version.empty() ? std::string() : ": " + version) +
+                             "; the stage cache keys stage " + stage + " on the version its solver declares" +
+                             " (a solver built before --stage-version must be rebuilt)");
+  }
+  return version;
+}
+
 PreparedStages prepare_stages(const casefile::CaseFile& file, const std::vector<StagePlan>& plans,
-                              const StageCache& cache,
-                              const std::function<std::filesystem::path(const std::string&)>& executable_of,
-                              const StageRun& run, bool fresh, std::ostream& log) {
+                              const StageCache& cache, const StageVersion& version_of, const StageRun& run,
+                              bool fresh, std::ostream& log) {
   PreparedStages prepared;
   std::string previous_key;
   const casefile::Section root = file.root();
   for (const auto& plan : plans) {
     StageInputs inputs;
     inputs.stage = plan.name;
-    inputs.producer_version = "fdcosim-" + plan.solver;
+    inputs.producer = "fdcosim-" + plan.solver;
+    // Its declared format version, not the program's bytes: a rebuild that
+    // leaves the stage's algorithm and file alone reuses what it made.
+    inputs.stage_version = version_of(plan);
     for (const auto& dotted : plan.keyed_on) inputs.texts.push_back(section_text(root, dotted));
     inputs.texts.push_back("previous " + previous_key);
-    // The solver's own bytes: a rebuilt solver with other physics is another producer.
-    inputs.files.push_back(executable_of(plan.solver));
     const std::string key = stage_key(inputs);
 
     std::filesystem::path folder;
     if (auto found = cache.find(plan.name, key); found && !fresh) {
       folder = *found;
       log << "fdcosim: stage " << plan.name << ": reusing " << folder.string() << " (inputs unchanged, key " << key
-          << ")" << std::endl;
+          << ", " << inputs.producer << " stage version " << inputs.stage_version << ")" << std::endl;
     } else {
-      log << "fdcosim: stage " << plan.name << ": running fdcosim-" << plan.solver << " (key " << key << ")"
-          << std::endl;
+      log << "fdcosim: stage " << plan.name << ": running " << inputs.producer << " (key " << key
+          << ", stage version " << inputs.stage_version << ")" << std::endl;
       const std::filesystem::path work = cache.begin(plan.name, key);
       const int status = run(plan, prepared.solver_args, work);
       if (status != 0) {

@@ -2,9 +2,11 @@
 // to the functions of modes.hpp.
 #include "case_modes.hpp"
 #include "modes.hpp"
+#include "stage_versions.hpp"
 
 #include <exception>
 #include <iostream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -31,6 +33,9 @@ void print_help() {
                "      triaxial); results in DIR (default: [output] dir of the case)\n"
                "  fdcosim-dem --case CASE --endpoint EP --out DIR\n"
                "      takes part in a coupled run ([dem] scene = pullout) through the coupler at EP\n"
+               "  fdcosim-dem --stage-version NAME\n"
+               "      prints the declared format version of stage NAME (packing), which the\n"
+               "      launcher's stage cache is keyed on\n"
                "  fdcosim-dem --help | --version\n";
 }
 
@@ -45,6 +50,13 @@ int main(int argc, char** argv) {
     }
     if (args[0] == "--version") {
       std::cout << "fdcosim-dem " FDCOSIM_VERSION "\n";
+      return 0;
+    }
+    if (args[0] == "--stage-version") {
+      if (args.size() != 2) throw std::invalid_argument("--stage-version takes one stage NAME");
+      if (args[1] != "packing")
+        throw std::invalid_argument("fdcosim-dem makes the stage \"packing\" only, not \"" + args[1] + "\"");
+      std::cout << fdcosim::dem::app::packing_stage_version << "\n";
       return 0;
     }
     if (args[0] == "--bench") return fdcosim::dem::app::run_bench(args);

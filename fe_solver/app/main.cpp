@@ -19,6 +19,7 @@ Usage:
                                                    coupled run as a participant of the coupler at EP
   fdcosim-fe --check CASE                           validate the [fe] section and exit
   fdcosim-fe --bench [CASE]                         time one explicit step (default: the paper's pipe)
+  fdcosim-fe --stage-version NAME                   the declared format version of stage NAME (the FE makes none)
   fdcosim-fe --help | --version
 
 CASE is a case folder holding case.toml, or a .toml file. Only the [fe] section is read.
@@ -43,6 +44,12 @@ int main(int argc, char** argv) {
     if (args[0] == "--version") {
       std::cout << "fdcosim-fe " << FDCOSIM_VERSION << "\n";
       return 0;
+    }
+    if (args[0] == "--stage-version") {
+      // The launcher's stage cache asks the stage's solver for its version;
+      // the pipe starts unloaded, so the FE makes no stage.
+      if (args.size() != 2) throw std::invalid_argument("--stage-version takes one stage NAME");
+      throw std::invalid_argument("fdcosim-fe makes no stages, so it has no version of stage \"" + args[1] + "\"");
     }
     if (args[0] == "--check") {
       if (args.size() != 2) throw std::invalid_argument("--check takes one CASE");

@@ -50,7 +50,6 @@ struct CaseFolder {
     fs::remove_all(dir);
     fs::create_directories(dir / "case");
     std::ofstream(dir / "case" / "case.toml") << staged_case;
-    std::ofstream(dir / "fdcosim-dem") << "solver build 1";
   }
   ~CaseFolder() { fs::remove_all(dir); }
 
@@ -69,7 +68,7 @@ struct CaseFolder {
     };
     std::ostringstream log;
     const auto prepared = prepare_stages(file, read_stage_plans(file.root()), StageCache(dir / "cache"),
-                                         [&](const std::string&) { return dir / "fdcosim-dem"; }, run, false, log);
+                                         [](const StagePlan&) { return "1"; }, run, false, log);
     return {prepared.solver_args.at(1), runs};
   }
 };

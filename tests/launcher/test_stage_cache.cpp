@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
 
 using namespace fdcosim::launcher;
 namespace fs = std::filesystem;
@@ -23,7 +24,7 @@ TEST(StageCache, KeyChangesWithEveryInput) {
   TempDir dir;
   const fs::path file = dir.path / "psd.csv";
   std::ofstream(file) << "0.01,50\n";
-  StageInputs inputs{"packing", "fdcosim-dem 0.1.0", {"[dem]\na = 1\n"}, {file}};
+  StageInputs inputs{"packing", "fdcosim-dem", "1", {"[dem]\na = 1\n"}, {file}};
   const std::string key = stage_key(inputs);
   EXPECT_EQ(key.size(), 16u);
   EXPECT_EQ(key, stage_key(inputs));  // deterministic
@@ -32,23 +33,26 @@ TEST(StageCache, KeyChangesWithEveryInput) {
   other_text.texts[0] = "[dem]\na = 2\n";
   EXPECT_NE(key, stage_key(other_text));
   StageInputs other_version = inputs;
-  other_version.producer_version = "fdcosim-dem 0.2.0";
+  other_version.stage_version = "2";  // the solver declared a new format of the stage
   EXPECT_NE(key, stage_key(other_version));
+  StageInputs other_producer = inputs;
+  other_producer.producer = "fdcosim-fe";
+  EXPECT_NE(key, stage_key(other_producer));
   StageInputs other_stage = inputs;
   other_stage.stage = "settle";
   EXPECT_NE(key, stage_key(other_stage));
   std::ofstream(file) << "0.01,60\n";
   EXPECT_NE(key, stage_key(inputs));  // the file's bytes count, not its name
   // Moving text from one field to the next is a different input.
-  StageInputs split{"s", "v", {"ab", "c"}, {}};
-  StageInputs moved{"s", "v", {"a", "bc"}, {}};
+  StageInputs split{"s", "p", "v", {"ab", "c"}, {}};
+  StageInputs moved{"s", "p", "v", {"a", "bc"}, {}};
   EXPECT_NE(stage_key(split), stage_key(moved));
 }
 
 TEST(StageCache, OnlyCompletedStagesAreFound) {
   TempDir dir;
   StageCache cache(dir.path / "cache");
-  StageInputs inputs{"packing", "v", {"x"}, {}};
+  StageInputs inputs{"packing", "fdcosim-dem", "1", {"x"}, {}};
   const std::string key = stage_key(inputs);
   EXPECT_FALSE(cache.find("packing", key));
   const fs::path work = cache.begin("packing", key);
@@ -61,4 +65,8 @@ TEST(StageCache, OnlyCompletedStagesAreFound) {
   EXPECT_TRUE(fs::is_regular_file(done / "state.h5"));
   EXPECT_FALSE(fs::exists(work));
   EXPECT_FALSE(cache.find("packing", "0000000000000000"));
+  // The manifest records who made the stage and the version it declared.
+  std::ifstream manifest(done / "manifest.txt");
+  const std::string text((std::istreambuf_iterator<char>(manifest)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("producer fdcosim-dem\nstage_version 1\n"), std::string::npos) << text;
 }

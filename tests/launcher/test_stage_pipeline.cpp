@@ -1,6 +1,9 @@
 // Stages of a scene are redone only when an input that decides them changed
 // (issue 5: "a later run reuses a saved stage whose inputs are unchanged
 // instead of redoing it ... and says so"), and a failed stage is never kept.
+// The solver's part of the key is the format version it declares for the
+// stage (`--stage-version NAME`), not its bytes: a rebuilt DEM reuses the
+// 11-17 minute packing of the full case unless it declares a new version.
 #include "fdcosim/launcher/stage_pipeline.hpp"
 
 #include <gtest/gtest.h>
@@ -48,7 +51,16 @@ struct Fixture {
   Fixture() {
     fs::remove_all(dir);
     fs::create_directories(dir);
-    std::ofstream(solver) << "solver build 1";
+    build_solver("build 1", "1");
+  }
+
+  /// A stand-in solver: a script that, like fdcosim-dem, answers
+  /// `--stage-version NAME` with `version` (its other bytes: `build`).
+  void build_solver(const std::string& build, const std::string& version) {
+    fs::remove(solver);
+    std::ofstream(solver) << "#!/bin/sh\n# " << build << "\n"
+                          << "[ \"$1\" = --stage-version ] && { echo " << version << "; exit 0; }\nexit 2\n";
+    fs::permissions(solver, fs::perms::owner_all);
   }
   ~Fixture() { fs::remove_all(dir); }
 
@@ -63,8 +75,8 @@ struct Fixture {
       std::ofstream(folder / "state.h5") << "state of " << plan.name;
       return plan.name == "settle" ? fail_stage_status : 0;
     };
-    auto prepared = prepare_stages(file, plans, StageCache(dir / "cache"), [&](const std::string&) { return solver; },
-                                   run, fresh, log);
+    const auto version_of = [&](const StagePlan& plan) { return declared_stage_version(solver, plan.name); };
+    auto prepared = prepare_stages(file, plans, StageCache(dir / "cache"), version_of, run, fresh, log);
     if (log_out) *log_out = log.str();
     return prepared;
   }
@@ -116,12 +128,36 @@ TEST(StagePipeline, AChangedInputRedoesThatStageAndEveryLaterOne) {
   EXPECT_EQ(f.runs[4].rfind("settle", 0), 0u);
 }
 
-TEST(StagePipeline, ARebuiltSolverIsAnotherProducer) {
+TEST(StagePipeline, TheDeclaredVersionDecidesReuseNotTheSolversBytes) {
   Fixture f;
   f.prepare(base_case);
-  std::ofstream(f.solver) << "solver build 2";
+  std::string log;
+  f.build_solver("build 2, other bytes", "1");
+  f.prepare(base_case, &log);
+  EXPECT_EQ(f.runs.size(), 2u) << "a rebuild that keeps the stage version must not redo the packing";
+  EXPECT_NE(log.find("fdcosim-dem stage version 1"), std::string::npos) << log;
+
+  f.build_solver("build 3", "2");
+  f.prepare(base_case, &log);
+  ASSERT_EQ(f.runs.size(), 4u) << "a new packing format: both stages are made again";
+  EXPECT_NE(log.find("stage version 2"), std::string::npos) << log;
+  f.build_solver("build 4", "1");
   f.prepare(base_case);
-  EXPECT_EQ(f.runs.size(), 4u);
+  EXPECT_EQ(f.runs.size(), 4u) << "back to version 1: its stages are still saved";
+}
+
+TEST(StagePipeline, ASolverThatDeclaresNoVersionIsNamed) {
+  Fixture f;
+  std::ofstream(f.solver) << "#!/bin/sh\necho \"fdcosim-dem: unknown mode '$1' (see --help)\" >&2\nexit 2\n";
+  try {
+    f.prepare(base_case);
+    FAIL() << "a solver without --stage-version cannot key its stage";
+  } catch (const std::runtime_error& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("fdcosim-dem --stage-version packing failed (exit 2)"), std::string::npos) << what;
+    EXPECT_NE(what.find("unknown mode '--stage-version'"), std::string::npos) << what;
+  }
+  EXPECT_TRUE(f.runs.empty()) << "no stage may run without its key";
 }
 
 TEST(StagePipeline, AFailedStageIsNotKept) {

@@ -43,4 +43,8 @@ class ChildProcess {
   int raw_status_ = 0;
 };
 
+/// Runs argv[0] (a path) to its end in a new process group; returns its exit
+/// status and appends all it printed (stdout and stderr) to `output`.
+int run_to_end(const std::vector<std::string>& argv, std::string& output);
+
 }  // namespace fdcosim::launcher

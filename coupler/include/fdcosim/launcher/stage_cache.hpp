@@ -6,7 +6,9 @@
 // unchanged instead of redoing it, and says so. The key of a stage is a hash
 // of everything that decides its result: the canonical text of the case
 // sections it reads, the contents of the input files it reads (including the
-// key of the stage before it), and the version of the program that made it.
+// key of the stage before it), the program that makes it and the format
+// version that program declares for the stage (`fdcosim-dem --stage-version
+// packing`), so a rebuilt solver that declares the same version reuses it.
 //
 // A stage is written into "<stage>-<key>.partial" and renamed to
 // "<stage>-<key>" only when it completed, so an interrupted or failed stage is
@@ -22,7 +24,8 @@ namespace fdcosim::launcher {
 
 struct StageInputs {
   std::string stage;                            // "packing", "settle", ...
-  std::string producer_version;                 // e.g. "fdcosim-dem 0.1.0"
+  std::string producer;                         // e.g. "fdcosim-dem"
+  std::string stage_version;                    // what the producer declares for this stage, e.g. "1"
   std::vector<std::string> texts;               // canonical case sections, previous keys
   std::vector<std::filesystem::path> files;     // input files whose bytes matter
 };

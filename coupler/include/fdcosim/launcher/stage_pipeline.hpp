@@ -9,7 +9,8 @@
 //
 // For each stage in order the launcher computes the stage key (stage_cache.hpp:
 // the canonical text of the keyed sections, the key of the stage before it,
-// the bytes of the solver's executable), reuses the saved stage folder if
+// the solver and the format version it declares for the stage, asked with
+// `fdcosim-SOLVER --stage-version NAME`), reuses the saved stage folder if
 // one with that key exists, and says so; otherwise it runs
 //   fdcosim-SOLVER --case CASE --stage NAME --out FOLDER [--stage-dir PREV=DIR ...]
 // into a fresh folder and keeps it only if the solver exits 0. The main run's
@@ -48,12 +49,21 @@ struct PreparedStages {
   std::vector<std::string> solver_args;   ///< "--stage-dir", "NAME=FOLDER", ... for the main run
 };
 
+/// The format version `solver` declares for `stage`: what
+/// `SOLVER --stage-version STAGE` prints (one word). Throws runtime_error
+/// naming the command and its output if it fails or prints anything else
+/// (a solver built before the flag existed, or one that makes no such stage).
+std::string declared_stage_version(const std::filesystem::path& solver, const std::string& stage);
+
+/// The version the stage's solver declares for it (declared_stage_version in
+/// the launcher; a stand-in in tests).
+using StageVersion = std::function<std::string(const StagePlan& plan)>;
+
 /// Runs or reuses every stage in order, reporting each on `log`.
-/// `executable_of(solver)` is the path of that solver's program; `fresh`
+/// `version_of(plan)` is the declared version of that stage; `fresh`
 /// ignores saved stages (they are redone and saved again).
 PreparedStages prepare_stages(const casefile::CaseFile& file, const std::vector<StagePlan>& plans,
-                              const StageCache& cache,
-                              const std::function<std::filesystem::path(const std::string&)>& executable_of,
-                              const StageRun& run, bool fresh, std::ostream& log);
+                              const StageCache& cache, const StageVersion& version_of, const StageRun& run,
+                              bool fresh, std::ostream& log);
 
 }  // namespace fdcosim::launcher
