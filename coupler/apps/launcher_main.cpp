@@ -23,6 +23,7 @@ const char* usage =
     "usage: fdcosim run CASE [--set KEY=VALUE ...] [--out DIR] [--stage-cache DIR] [--fresh]\n"
     "       fdcosim check CASE [--set KEY=VALUE ...]\n"
     "       fdcosim calibrate CASE [options of fdcosim-calibrate]\n"
+    "       fdcosim study STUDY.toml [--out DIR] [--stage-cache DIR] [--check]\n"
     "       fdcosim --help | --version\n"
     "\n"
     "CASE is a case folder holding case.toml, or a .toml file.\n"
@@ -34,6 +35,11 @@ const char* usage =
     "         [fe] and [dem] through fdcosim-fe --check / fdcosim-dem --check\n"
     "  calibrate  searches DEM micro-parameters against target macro properties with\n"
     "         triaxial runs (fdcosim-calibrate --help)\n"
+    "  study  a speed-against-error study: the variants of a study file, each over its packing\n"
+    "         seeds, through fdcosim run (stages shared), against its reference; resumes where it\n"
+    "         stopped; writes study.md, study.csv, study.json and pareto.png into DIR (default\n"
+    "         results/study-NAME); --check validates it and every run's overrides only (README,\n"
+    "         \"Studies\"; fdcosim study --help)\n"
     "  --out DIR  output folder (default: the case's [output] dir, results/<name>)\n"
     "  --stage-cache DIR  where the stages of a multi-stage case are saved and reused\n"
     "         (default: $XDG_CACHE_HOME/fdcosim/stages, else ~/.cache/fdcosim/stages)\n"
@@ -79,6 +85,10 @@ int main(int argc, char** argv) {
       ::execv(program.c_str(), args.data());
       std::cerr << "fdcosim: cannot start " << program << ": " << std::strerror(errno) << std::endl;
       return 1;
+    }
+    if (command == "study") {
+      // One program per job: the study runner is tools/study.py.
+      return fdcosim::launcher::run_study(bin_dir(argv[0]), std::vector<std::string>(argv + 2, argv + argc));
     }
     if ((command != "run" && command != "check") || argc < 3) {
       std::cerr << usage;

@@ -6,7 +6,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <deque>
 #include <fstream>
 #include <iostream>
@@ -306,9 +308,14 @@ std::optional<std::string> read_report_script(const casefile::Section& root) {
   return script;
 }
 
+/// A Python tool of share/fdcosim/ beside the bin folder (coupler/CMakeLists.txt copies them there).
+std::filesystem::path tool_script(const std::filesystem::path& bin_dir, const std::string& name) {
+  return bin_dir.parent_path() / "share" / "fdcosim" / name;
+}
+
 int write_report(const std::string& script, const std::filesystem::path& bin_dir, const std::filesystem::path& out,
                  const std::string& case_name, double wall_seconds) {
-  const std::filesystem::path program = bin_dir.parent_path() / "share" / "fdcosim" / (script + "_report.py");
+  const std::filesystem::path program = tool_script(bin_dir, script + "_report.py");
   if (!std::filesystem::exists(program)) {
     std::cerr << "fdcosim: error: the report script " << program.string() << " is missing (build the project)"
               << std::endl;
@@ -463,6 +470,24 @@ int run_case(const RunOptions& options) {
   if (status != 0 || !report_script) return status;
   return write_report(*report_script, options.bin_dir, runner.output_dir(), runner.case_name(),
                       std::chrono::duration<double>(Clock::now() - begin).count());
+}
+
+int run_study(const std::filesystem::path& bin_dir, const std::vector<std::string>& args) {
+  const std::filesystem::path program = tool_script(bin_dir, "study.py");
+  if (!std::filesystem::exists(program)) {
+    std::cerr << "fdcosim: error: the study script " << program.string() << " is missing (build the project)"
+              << std::endl;
+    return 1;
+  }
+  const std::string launcher = (bin_dir / "fdcosim").string();
+  std::vector<std::string> argv = {FDCOSIM_PYTHON, program.string(), "--fdcosim", launcher};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> pointers;
+  for (auto& arg : argv) pointers.push_back(arg.data());
+  pointers.push_back(nullptr);
+  ::execv(FDCOSIM_PYTHON, pointers.data());
+  std::cerr << "fdcosim: error: cannot start " << FDCOSIM_PYTHON << ": " << std::strerror(errno) << std::endl;
+  return 1;
 }
 
 int check_case(const RunOptions& options) {

@@ -1,9 +1,10 @@
-// The launcher's commands: `fdcosim run` and `fdcosim check`.
+// The launcher's commands: `fdcosim run`, `fdcosim check` and `fdcosim study`.
 #pragma once
 
 #include <atomic>
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "fdcosim/launcher/case_overrides.hpp"
@@ -35,5 +36,11 @@ int run_case(const RunOptions& options);
 /// override set is repeated naming the override). Returns 0 when every
 /// section is valid. Uses case_path, bin_dir and overrides.
 int check_case(const RunOptions& options);
+
+/// `fdcosim study STUDY.toml [options]`: replaces this process with the study
+/// runner, share/fdcosim/study.py (tools/study.py) under Debian's python3,
+/// telling it to run the variants with the fdcosim of `bin_dir`. Returns
+/// (1) only when that cannot start.
+int run_study(const std::filesystem::path& bin_dir, const std::vector<std::string>& args);
 
 }  // namespace fdcosim::launcher
