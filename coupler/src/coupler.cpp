@@ -80,6 +80,8 @@ struct Coupler::Run {
   double pull_displacement = 0.0;
   double pull_force = 0.0;
   std::size_t ignored_messages = 0;
+  std::vector<double> previous_dem_forces;  // f_{n-1}, for lag_compensation
+  std::vector<double> node_prediction;      // x_n + dt v_n, for lag_compensation (pipelined)
   std::vector<std::string> refusals;
   Clock::time_point begin = Clock::now();
   Clock::time_point start_time;
@@ -137,9 +139,11 @@ struct Coupler::Run {
   }
 
   /// A data message of `step`, preceded by the pending timestep change if it
-  /// applies from this step on.
+  /// applies from this step on; for the DEM, from the next step on, since it
+  /// prepares step n + 1's grain forces before positions(n + 1) arrive.
   void send_data(Peer& peer, std::uint64_t step, const protocol::OutMessage& message) {
-    if (peer.dt_change_pending && step >= pending_change.effective_step) {
+    const std::uint64_t ahead = peer.role == Role::dem ? 1 : 0;
+    if (peer.dt_change_pending && step + ahead >= pending_change.effective_step) {
       protocol::DtChange change = pending_change;
       change.subcycles = peer.role == Role::fe ? fe_subcycles : 1;
       send(peer, protocol::make_dt_change(change, timeline->time_of(change.effective_step)));
@@ -268,7 +272,16 @@ struct Coupler::Run {
     // Serial, parallel: the DEM steps through n against the pipe at t_n.
     // Pipelined: the DEM is one step behind, so these drive its step n + 1.
     const std::uint64_t dem_step = n + position_lag();
-    if (dem_step < n_steps) send_dem_positions(dem_step, view.positions.data(), view.velocities.data());
+    if (dem_step >= n_steps) return;
+    if (config.coupling.lag_compensation && position_lag() > 0) {
+      // The DEM steps through n + 1 against the pipe predicted at t_{n+1}.
+      node_prediction.resize(view.positions.size());
+      const double dt = timeline->dt_of(n);
+      for (std::size_t k = 0; k < node_prediction.size(); ++k)
+        node_prediction[k] = view.positions[k] + dt * view.velocities[k];
+      return send_dem_positions(dem_step, node_prediction.data(), view.velocities.data());
+    }
+    send_dem_positions(dem_step, view.positions.data(), view.velocities.data());
   }
 
   /// DEM positions of `step` from FE node positions and velocities
@@ -301,7 +314,18 @@ struct Coupler::Run {
     // Serial: these forces drive the FE through step n. Parallel: the FE is
     // already computing step n, so they drive step n + 1; pipelined: n + 2.
     const std::uint64_t fe_step = n + force_lag();
-    if (fe_step < n_steps) send_fe_forces(fe_step, forces.data());
+    if (fe_step >= n_steps) return;
+    if (config.coupling.lag_compensation && force_lag() > 0) {
+      // f(t_{n+L}) ~ f_n + L (f_n - f_{n-1}): linear extrapolation over the lag.
+      std::vector<double> extrapolated(forces.size());
+      const double lag = force_lag();
+      const bool first = previous_dem_forces.size() != forces.size();
+      for (std::size_t k = 0; k < forces.size(); ++k)
+        extrapolated[k] = first ? forces[k] : forces[k] + lag * (forces[k] - previous_dem_forces[k]);
+      previous_dem_forces.assign(forces.data(), forces.data() + forces.size());
+      return send_fe_forces(fe_step, extrapolated.data());
+    }
+    send_fe_forces(fe_step, forces.data());
   }
 
   /// FE forces of `step` from DEM vertex forces (nullptr: zero forces).
@@ -327,8 +351,10 @@ struct Coupler::Run {
           << " s: coupling dt stays " << timeline->current_dt() << " s" << std::endl;
       return;
     }
-    // The first step for which nobody has been sent data yet.
-    const std::uint64_t m = std::max(dem_positions_sent, fe_forces_sent);
+    // The first step nobody has begun: the FE has not been sent its forces,
+    // the DEM not the positions of the step before (it prepares a step's
+    // grain forces as soon as it has sent the forces of the previous one).
+    const std::uint64_t m = std::max(dem_positions_sent + 1, fe_forces_sent);
     if (m >= n_steps) return;
     const double new_dt = lowers ? step.dt : timeline->current_dt();
     timeline->change_dt(m, new_dt);

@@ -145,11 +145,16 @@ struct Replayer::Impl {
     const std::size_t n_records = trace.n_records(prefix + "positions");
     for (std::uint64_t n = 0; n < n_steps; ++n) {
       if (n >= n_records) fail("the trace ends at step " + std::to_string(n_records) + " of " + std::to_string(n_steps));
-      if (next_change < changes.size() && changes[next_change].effective_step == n) {
+      // As the coupler does: the DEM is told a step early (it prepares a
+      // step's grain forces before that step's positions arrive).
+      const std::uint64_t ahead = role == Role::dem ? 1 : 0;
+      if (next_change < changes.size() && changes[next_change].effective_step <= n + ahead) {
         const TraceDtChange& c = changes[next_change++];
-        n_steps = c.n_steps;
-        dt = c.dt;
-        send(protocol::make_dt_change({c.dt, n, c.n_steps, role == Role::fe ? c.fe_subcycles : 1}, 0.0));
+        send(protocol::make_dt_change({c.dt, c.effective_step, c.n_steps, role == Role::fe ? c.fe_subcycles : 1}, 0.0));
+      }
+      if (next_change > 0 && changes[next_change - 1].effective_step == n) {
+        n_steps = changes[next_change - 1].n_steps;
+        dt = changes[next_change - 1].dt;
       }
       std::uint64_t step = 0;
       double time = 0.0;

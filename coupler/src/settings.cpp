@@ -69,6 +69,13 @@ CouplingSettings read_coupling_settings(const casefile::Section& root, bool coup
   settings.scheme = scheme == "serial" ? Scheme::serial : scheme == "parallel" ? Scheme::parallel : Scheme::pipelined;
   settings.safety = coupling.number("safety", settings.safety, casefile::Range{0.0, 1.0, false, true},
                                     "coupling dt as a fraction of the smaller stable step (YADE's default is 0.8)");
+  settings.lag_compensation = coupling.boolean(
+      "lag_compensation", false,
+      "parallel / pipelined: extrapolate the DEM forces linearly over the lag, and (pipelined) send the DEM the FE "
+      "positions advanced by dt times their velocity");
+  if (settings.lag_compensation && settings.scheme == Scheme::serial)
+    coupling.fail("lag_compensation", "meaningless with scheme = \"serial\", which has no lag (set parallel or pipelined, "
+                                      "or leave lag_compensation out)");
   settings.fe_subcycling = coupling.boolean("fe_subcycling", false,
                                             "let the FE subcycle inside a coupling step set by the DEM's stable step");
   if (coupling.has("n_steps"))

@@ -111,12 +111,16 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     const auto record_every = std::max<std::uint64_t>(1, std::uint64_t(settings.record_interval / link.dt()));
     double t = 0.0;
     for (std::uint64_t n = 0; n < link.n_steps(); ++n) {
+      // The grains' own forces of step n while the FE computes the positions
+      // of t_n (coupler/README.md, "overlap"); a timestep change reaches the
+      // DEM a step early for this.
+      soil.set_timestep(link.dt_at(n));
+      soil.prepare_step();
       const protocol::PositionsData p = link.receive_positions(n, t);
       if (p.positions.size() != 3 * soil.interface().n_vertices() || p.velocities.size() != p.positions.size()) {
         throw std::runtime_error("positions of " + std::to_string(p.positions.size() / 3) + " vertices for an interface of " +
                                  std::to_string(soil.interface().n_vertices()));
       }
-      soil.set_timestep(link.dt());
       const std::vector<double>& forces = soil.step(p.positions.data(), p.velocities.data());
       link.send_forces(n, t, forces);
       t += link.dt();

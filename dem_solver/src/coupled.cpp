@@ -31,14 +31,19 @@ void CoupledSoil::attach_interface(const std::vector<std::int64_t>& triangles,
                                                    model_.materials.interface);
   const std::vector<double> zero(coordinates.size(), 0.0);
   surface->set_vertices(coordinates.data(), zero.data());
-  interface_ = static_cast<TriangleSurface*>(&model_.simulation->add_boundary(std::move(surface)));
+  interface_ = static_cast<TriangleSurface*>(&model_.simulation->add_boundary(std::move(surface), /*external=*/true));
   forces_.assign(coordinates.size(), 0.0);
+}
+
+void CoupledSoil::prepare_step() {
+  if (interface_ == nullptr) throw std::logic_error("prepare_step before attach_interface");
+  model_.simulation->prepare_step();
 }
 
 const std::vector<double>& CoupledSoil::step(const double* positions, const double* velocities) {
   if (interface_ == nullptr) throw std::logic_error("step before attach_interface");
   interface_->set_vertices(positions, velocities);
-  model_.simulation->step();
+  model_.simulation->finish_step();  // prepares first unless prepare_step() did
   const std::vector<Vec3>& f = interface_->vertex_forces();
   for (std::size_t v = 0; v < f.size(); ++v) {
     forces_[3 * v] = f[v].x();

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #ifdef FDCOSIM_HAVE_OPENMP
@@ -65,8 +66,10 @@ Simulation::Simulation(ParticleStore particles, MaterialTable materials,
 
 Simulation::~Simulation() = default;
 
-Boundary& Simulation::add_boundary(std::unique_ptr<Boundary> boundary) {
+Boundary& Simulation::add_boundary(std::unique_ptr<Boundary> boundary, bool external) {
+  if (step_prepared_) throw std::logic_error("Simulation::add_boundary between prepare_step() and finish_step()");
   boundaries_.push_back(std::move(boundary));
+  external_.push_back(external ? 1 : 0);
   rebuild_requested_ = true;
   return *boundaries_.back();
 }
@@ -85,8 +88,13 @@ double Simulation::stable_timestep() const {
 bool Simulation::rebuild_due() const {
   if (rebuild_requested_) return true;
   const double half_skin = 0.5 * neighbours_.skin();
-  for (const auto& b : boundaries_)
-    if (b->displacement_since_rebuild() > half_skin) return true;
+  for (std::size_t k = 0; k < boundaries_.size(); ++k) {
+    // An external boundary's next position is not known yet: its motion in
+    // the coming step is counted ahead, with 5 % of skin/2 to spare for the
+    // change of its velocity over the step.
+    const double ahead = external_[k] ? boundaries_[k]->motion_bound(dt_) + 0.05 * half_skin : 0.0;
+    if (boundaries_[k]->displacement_since_rebuild() + ahead > half_skin) return true;
+  }
   if (neighbours_.list_stale(particles_)) return true;
   double max2 = 0.0;
   for (const auto& s : scratch_) max2 = std::max(max2, s.max_displacement2);
@@ -128,20 +136,53 @@ void Simulation::reset_energy() {
   energy_initial_pending_ = true;
 }
 
-void Simulation::step() {
-  if (rebuild_due()) rebuild_neighbours(nullptr);
-  EnergyLedger step_energy;
-  EnergyLedger* energy = settings_.track_energy ? &step_energy : nullptr;
-  compute_pair_forces(energy);
+StepContext Simulation::step_context(EnergyLedger* energy) const {
   StepContext context;
   context.dt = dt_;
   context.time = time_;
   context.step = step_;
   context.materials = &materials_;
   context.energy = energy;
-  for (auto& b : boundaries_) b->add_contact_forces(particles_, context);
+  return context;
+}
+
+void Simulation::prepare_step() {
+  if (step_prepared_) throw std::logic_error("Simulation::prepare_step twice without finish_step()");
+  if (rebuild_due()) rebuild_neighbours(nullptr);
+  step_energy_ = EnergyLedger{};
+  EnergyLedger* energy = settings_.track_energy ? &step_energy_ : nullptr;
+  compute_pair_forces(energy);
+  StepContext context = step_context(energy);
+  displacement_at_prepare_.assign(boundaries_.size(), 0.0);
+  for (std::size_t k = 0; k < boundaries_.size(); ++k) {
+    if (external_[k]) displacement_at_prepare_[k] = boundaries_[k]->displacement_since_rebuild();
+    else boundaries_[k]->add_contact_forces(particles_, context);
+  }
+  step_prepared_ = true;
+}
+
+void Simulation::finish_step() {
+  if (!step_prepared_) prepare_step();
+  step_prepared_ = false;
+  EnergyLedger* energy = settings_.track_energy ? &step_energy_ : nullptr;
+  StepContext context = step_context(energy);
+  const double half_skin = 0.5 * neighbours_.skin();
+  for (std::size_t k = 0; k < boundaries_.size(); ++k) {
+    if (!external_[k]) continue;
+    // The rebuild was decided with motion_bound() for this step; a jump past
+    // skin/2 could miss contacts, so it is an error, never silent.
+    const double moved = boundaries_[k]->displacement_since_rebuild();
+    if (moved > half_skin) {
+      std::ostringstream message;
+      message << "boundary " << boundaries_[k]->name() << " moved " << moved - displacement_at_prepare_[k]
+              << " m in step " << step_ << " (t = " << time_ << " s), more than its velocity allowed ("
+              << boundaries_[k]->motion_bound(dt_) << " m): its contacts may be missed";
+      throw std::runtime_error(message.str());
+    }
+    boundaries_[k]->add_contact_forces(particles_, context);
+  }
   if (energy != nullptr && energy_initial_pending_) {
-    energy_.initial += step_energy.elastic();  // elastic energy at the start, x(t0)
+    energy_.initial += step_energy_.elastic();  // elastic energy at the start, x(t0)
     energy_initial_pending_ = false;
   }
   integrate(energy);
@@ -151,7 +192,7 @@ void Simulation::step() {
   for (auto& b : boundaries_) b->advance(particles_, context);
   if (energy != nullptr) {
     energy_.clear_held();
-    energy_.add(step_energy);
+    energy_.add(step_energy_);
     const std::int64_t interval = settings_.energy_sample_interval;
     if (interval > 0 && step_ % interval == 0) energy_series_.push_back({step_, time_, energy_});
   }

@@ -176,6 +176,12 @@ double TriangleSurface::displacement_since_rebuild() const {
   return std::sqrt(largest2);
 }
 
+double TriangleSurface::motion_bound(double dt) const {
+  double fastest2 = 0.0;
+  for (const Vec3& v : velocities_) fastest2 = std::max(fastest2, v.squaredNorm());
+  return 2.0 * std::sqrt(fastest2) * dt;
+}
+
 void TriangleSurface::add_contact_forces(ParticleStore& particles, const StepContext& context) {
   interact(particles, *context.materials, context.dt, context.step, context.energy);
 }

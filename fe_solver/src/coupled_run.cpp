@@ -71,11 +71,19 @@ int run_coupled(const std::filesystem::path& case_path, const std::string& endpo
   bool initial_written = false;
   double t = 0.0;
   std::uint64_t n = 0;
+  // The pull force of the last completed state, for the progress monitor:
+  // positions(n) leave before f_int(u_n), hence the reaction at t_n, exists.
+  double monitor_pull_force = 0.0;
   try {
     for (; n < link.n_steps(); ++n) {
       gather_interface(model, simulation.solver(), positions, velocities);
-      link.send_positions(n, t, positions, velocities,
-                          {simulation.leading_end_displacement(), simulation.pull_force()});
+      link.send_positions(n, t, positions, velocities, {simulation.leading_end_displacement(), monitor_pull_force});
+      // f_int(u_n), the costly half of the step, while the soil computes its
+      // step n against these positions: the forces it returns are the serial
+      // scheme's, so the overlap changes no number (coupler/README.md).
+      simulation.complete_step();
+      if (n > 0) recorder.record();
+      monitor_pull_force = simulation.pull_force();
       const protocol::ForcesData forces = link.receive_forces(n, t);
       if (forces.forces.size() != 3 * n_interface)
         throw std::runtime_error("coupler sent " + std::to_string(forces.forces.size()) + " force values, expected " +
@@ -91,18 +99,24 @@ int run_coupled(const std::filesystem::path& case_path, const std::string& endpo
       }
       simulation.set_time_step(link.dt() / link.subcycles());
       bool shrank = false;
-      for (std::uint32_t k = 0; k < link.subcycles(); ++k) shrank |= simulation.advance(forces.forces.data());
+      // The last substep leaves f_int(u_{n+1}) to the next iteration, after
+      // the positions are sent.
+      for (std::uint32_t k = 0; k < link.subcycles(); ++k)
+        shrank |= simulation.advance(forces.forces.data(), /*defer_internal_force=*/k + 1 == link.subcycles());
       t += link.dt();
-      recorder.record();
       if (shrank) link.send_timestep_update(n, t, simulation.last_stable_step_bound());
     }
+    simulation.complete_step();
+    recorder.record();
     link.send_done(link.n_steps(), t);
   } catch (const protocol::PeerStopped& stopped) {
+    simulation.complete_step();
     recorder.finish("stopped by the coupler at step " + std::to_string(n));
     std::cerr << "fdcosim-fe: error: " << stopped.what() << "\n";
     return 1;
   } catch (const std::exception& error) {
     link.send_error(error.what());
+    simulation.complete_step();
     recorder.finish("failed at step " + std::to_string(n));
     throw;
   }

@@ -49,7 +49,8 @@ void ExplicitSolver::set_initial_velocity(const std::vector<double>& velocity) {
   velocity_ = velocity;
 }
 
-void ExplicitSolver::step() {
+void ExplicitSolver::advance_kinematics() {
+  if (internal_force_pending_) update_internal_force();
   if (!(dt_ > 0.0)) throw std::logic_error("explicit solver: set_time_step() before step()");
   if (!started_) {
     internal_.compute(displacement_.data(), internal_force_.data());
@@ -119,10 +120,22 @@ void ExplicitSolver::step() {
   for (std::size_t d = 0; d < n_dofs_; ++d) last_increment_[d] = displacement_[d] - previous_displacement_[d];
   previous_loading_.swap(loading_);
   previous_internal_force_.swap(internal_force_);
-  internal_.compute(displacement_.data(), internal_force_.data());
   previous_half_step_ = dt_next;
   time_ = t_next;
   ++step_count_;
+  internal_force_pending_ = true;
+}
+
+void ExplicitSolver::update_internal_force() {
+  if (!internal_force_pending_) return;
+  internal_.compute(displacement_.data(), internal_force_.data());
+  internal_force_pending_ = false;
+}
+
+void ExplicitSolver::require_internal_force(const char* what) const {
+  if (internal_force_pending_)
+    throw std::logic_error(std::string("explicit solver: ") + what +
+                           " before update_internal_force() (f_int(u_n) is not evaluated yet)");
 }
 
 void ExplicitSolver::check_stability() const {
@@ -139,12 +152,14 @@ void ExplicitSolver::check_stability() const {
 }
 
 double ExplicitSolver::reaction(const std::vector<std::size_t>& dofs) const {
+  require_internal_force("reaction()");
   double sum = 0.0;
   for (std::size_t d : dofs) sum += internal_force_[d] - applied_force_[d];
   return sum;
 }
 
 double ExplicitSolver::out_of_balance_norm() const {
+  require_internal_force("out_of_balance_norm()");
   double sum = 0.0;
   for (std::size_t d = 0; d < n_dofs_; ++d)
     if (free_[d]) sum += (applied_force_[d] - internal_force_[d]) * (applied_force_[d] - internal_force_[d]);

@@ -33,10 +33,12 @@ double PipeSimulation::critical_step() {
   return stable_time_step(largest_eigenvalue(stiffness_, model_.lumped_mass, solver_.free_dofs()).value);
 }
 
-bool PipeSimulation::advance(const double* interface_forces) {
+bool PipeSimulation::advance(const double* interface_forces, bool defer_internal_force) {
   loading_.assemble(solver_.time(), interface_forces, solver_.applied_force());
-  solver_.step();
-  if (recompute_every_ == 0 || solver_.step_count() % recompute_every_ != 0) return false;
+  solver_.advance_kinematics();
+  const bool recompute = recompute_every_ != 0 && solver_.step_count() % recompute_every_ == 0;
+  if (!defer_internal_force || recompute) solver_.update_internal_force();
+  if (!recompute) return false;
   const double safe = settings_.timestep.safety * stable_step_bound();
   if (safe >= solver_.time_step()) return false;
   if (!step_owned_by_coupler_) solver_.set_time_step(safe);

@@ -156,12 +156,15 @@ InMessage ParticipantLink::receive_expected(MessageType expected, std::uint64_t 
     if (type == MessageType::error)
       throw CouplingError(to_string(role_) + ": the coupler reports: " + parse_text(message));
     if (type == MessageType::timestep_update && expected != MessageType::start) {
-      const DtChange change = parse_dt_change(message);
-      start_.dt = change.dt;
-      start_.n_steps = change.n_steps;
-      start_.subcycles = change.subcycles;
-      if (dt_changed) *dt_changed = true;
+      held_change_ = parse_dt_change(message);
       continue;
+    }
+    if (held_change_ && expected != MessageType::start && step >= held_change_->effective_step) {
+      start_.dt = held_change_->dt;
+      start_.n_steps = held_change_->n_steps;
+      start_.subcycles = held_change_->subcycles;
+      held_change_.reset();
+      if (dt_changed) *dt_changed = true;
     }
     if (type != expected)
       throw CouplingError(to_string(role_) + ": unexpected " + to_string(type) + " from the coupler while waiting for " +

@@ -10,6 +10,7 @@ set(fe_tests
   test_stable_step
   test_energy
   test_standalone_run
+  test_deferred_step
 )
 foreach(name ${fe_tests})
   add_executable(fe_${name} ${name}.cpp)

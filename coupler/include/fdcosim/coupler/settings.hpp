@@ -44,6 +44,9 @@ struct CouplingSettings {
   double timeout = 5.0;              ///< s of silence after which a participant counts as hung
   double startup_timeout = 300.0;    ///< s to wait for every participant's hello (a solver may load a large state first)
   bool trace = false;                ///< record every exchanged array to <output>/trace.h5
+  /// Lagged schemes: the FE gets the DEM forces extrapolated linearly over
+  /// the lag, and (pipelined) the DEM the FE positions advanced by dt v.
+  bool lag_compensation = false;
 };
 
 /// Reads [case] and [output] (finishing both: unknown keys are errors).

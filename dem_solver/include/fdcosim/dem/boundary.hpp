@@ -6,10 +6,13 @@
 // with its own per-contact history, adds forces and torques to the particles
 // and accumulates the reaction on itself and the work it does.
 //
-// Call order, every step (Simulation::step):
+// Call order, every step (Simulation::step = prepare_step + finish_step):
 //   1. if a rebuild is due (a particle or a boundary moved more than skin/2
-//      since the last one): particles are re-sorted, then on_rebuild();
-//   2. add_contact_forces() (after the particle–particle forces, on one thread);
+//      since the last one; an external boundary counted with its
+//      motion_bound() for the coming step): particles are re-sorted, then
+//      on_rebuild();
+//   2. add_contact_forces() (after the particle–particle forces, on one
+//      thread), in the order the boundaries were added, external ones last;
 //   3. the particles are integrated (positions to t + dt);
 //   4. advance(): prescribed motion, servo control.
 #pragma once
@@ -62,6 +65,11 @@ class Boundary {
   /// Largest displacement of the boundary's geometry since its last
   /// on_rebuild(); the simulation rebuilds when it exceeds skin/2.
   virtual double displacement_since_rebuild() const { return 0.0; }
+
+  /// A bound on how far the geometry moves in the next step of `dt`, for a
+  /// boundary moved from outside (Simulation::add_boundary external): the
+  /// rebuild is decided before its next position is known.
+  virtual double motion_bound(double /*dt*/) const { return 0.0; }
 
   /// Adds contact forces and torques to particles.force / particles.torque.
   virtual void add_contact_forces(ParticleStore& particles, const StepContext& context) = 0;

@@ -7,7 +7,8 @@
 //   double dt = soil.stable_timestep();       // -> HELLO
 //   soil.attach_interface(triangles, xyz);    // <- START (3T indices, 3V coordinates)
 //   soil.set_timestep(start.dt);
-//   per step n: forces = soil.step(x, v);     // vertices at t_n -> soil forces on them (eq. 13)
+//   per step n: soil.prepare_step();          // optional: the grains' own forces, while the FE steps
+//               forces = soil.step(x, v);     // vertices at t_n -> soil forces on them (eq. 13)
 //
 // The forces returned are those the particles exert on the interface, shared
 // among each triangle's vertices with the shape functions at the contact
@@ -35,6 +36,11 @@ class CoupledSoil {
   void attach_interface(const std::vector<std::int64_t>& triangles,
                         const std::vector<double>& coordinates);
 
+  /// The part of step n that does not need the pipe's positions (the
+  /// neighbour rebuild, the grain–grain and wall forces): called before the
+  /// positions arrive, it overlaps with the FE's step; the numbers do not
+  /// change. step() calls it if it was not called.
+  void prepare_step();
   /// One step: sets the vertices (3V positions at t_n and velocities),
   /// advances the particles by dt, returns the 3V vertex forces of step n.
   const std::vector<double>& step(const double* positions, const double* velocities);

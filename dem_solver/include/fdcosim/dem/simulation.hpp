@@ -57,11 +57,28 @@ class Simulation {
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
-  Boundary& add_boundary(std::unique_ptr<Boundary> boundary);
+  /// Adds a boundary. An `external` one has its geometry set from outside
+  /// between prepare_step() and finish_step() (the coupled pipe surface): its
+  /// contact forces are the last of the step, and the rebuild decision, taken
+  /// before its new geometry is known, allows for its motion_bound().
+  Boundary& add_boundary(std::unique_ptr<Boundary> boundary, bool external = false);
   std::size_t n_boundaries() const { return boundaries_.size(); }
   Boundary& boundary(std::size_t index) { return *boundaries_.at(index); }
 
-  void step();
+  /// One step: prepare_step(), then finish_step().
+  void step() {
+    prepare_step();
+    finish_step();
+  }
+  /// The part of a step that needs nothing from outside: the neighbour
+  /// rebuild if due, the particle–particle forces and the forces of every
+  /// boundary that is not external. A coupled run does it while the pipe
+  /// solver computes the positions the step needs (coupler/README.md).
+  void prepare_step();
+  /// The rest: the external boundaries' forces, the integration to t + dt and
+  /// the boundaries' advance(). Throws if an external boundary moved further
+  /// since prepare_step() than its motion_bound() promised.
+  void finish_step();
   void run(std::int64_t n_steps);
 
   double time() const { return time_; }
@@ -139,7 +156,13 @@ class Simulation {
   MaterialTable materials_;
   SimulationSettings settings_;
   NeighbourSearch neighbours_;
+  StepContext step_context(EnergyLedger* energy) const;
+
   std::vector<std::unique_ptr<Boundary>> boundaries_;
+  std::vector<char> external_;  // per boundary: geometry set between prepare_step() and finish_step()
+  std::vector<double> displacement_at_prepare_;  // per external boundary, at prepare_step()
+  bool step_prepared_ = false;
+  EnergyLedger step_energy_;
   double dt_ = 0.0;
   double time_ = 0.0;
   std::int64_t step_ = 0;

@@ -135,6 +135,8 @@ class TriangleSurface : public Boundary {
   // Boundary interface (boundary.hpp).
   void on_rebuild(const RebuildContext& context) override;
   double displacement_since_rebuild() const override;
+  /// Twice the fastest vertex speed times dt.
+  double motion_bound(double dt) const override;
   void add_contact_forces(ParticleStore& particles, const StepContext& context) override;
   void advance(const ParticleStore& particles, const StepContext& context) override;
   Vec3 force() const override { return total_force(); }

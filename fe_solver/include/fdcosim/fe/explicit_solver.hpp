@@ -78,7 +78,21 @@ class ExplicitSolver {
   /// The applied nodal forces P(t_n) used by the next step (3 per node).
   std::vector<double>& applied_force() { return applied_force_; }
   /// Advances t_n -> t_n + dt. Throws InstabilityError if the run blows up.
-  void step();
+  void step() {
+    advance_kinematics();
+    update_internal_force();
+  }
+  /// The two halves of step(). advance_kinematics() moves u and v to t_n + dt
+  /// with f_int(u_n); update_internal_force() then evaluates f_int(u_{n+1}),
+  /// the costly part, which depends on nothing from outside. A coupled run
+  /// sends u_{n+1} to the soil first and evaluates f_int while the soil steps
+  /// (fe_solver/src/coupled_run.cpp): the same numbers as step(), with the two
+  /// solvers' work overlapped. Until update_internal_force(), reaction() and
+  /// the out-of-balance are not available (they throw); the next
+  /// advance_kinematics() evaluates a pending f_int first.
+  void advance_kinematics();
+  void update_internal_force();
+  bool internal_force_pending() const { return internal_force_pending_; }
 
   // ---- state ----
   double time() const { return time_; }
@@ -106,6 +120,7 @@ class ExplicitSolver {
 
  private:
   void check_stability() const;
+  void require_internal_force(const char* what) const;
 
   const PipeModel& model_;
   InternalForce internal_;
@@ -126,6 +141,7 @@ class ExplicitSolver {
   double stable_step_bound_ = 0.0;
   std::size_t step_count_ = 0;
   bool started_ = false;
+  bool internal_force_pending_ = false;
 
   // Bookkeeping of the energy balance.
   std::vector<double> previous_internal_force_, previous_loading_, loading_;

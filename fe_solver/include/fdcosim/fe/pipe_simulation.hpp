@@ -42,7 +42,14 @@ class PipeSimulation {
   /// recompute_every steps; returns true when safety * the new bound is
   /// below the step in use. The step is then lowered to it, unless the step
   /// is owned by a coupler (set_step_owned_by_coupler), which must be told.
-  bool advance(const double* interface_forces = nullptr);
+  ///
+  /// With `defer_internal_force`, the step ends before f_int(u_{n+1}) is
+  /// evaluated (ExplicitSolver::advance_kinematics): complete_step() does it,
+  /// after the caller has sent u_{n+1} on. A step that re-evaluates the stable
+  /// step is always completed first (the tangent needs the element state).
+  bool advance(const double* interface_forces = nullptr, bool defer_internal_force = false);
+  /// Evaluates the f_int a deferred advance() left pending (no-op otherwise).
+  void complete_step() { solver_.update_internal_force(); }
   void set_step_owned_by_coupler(bool owned) { step_owned_by_coupler_ = owned; }
 
   /// Pull force: the axial reaction at the leading-end face, N (+ = tension).

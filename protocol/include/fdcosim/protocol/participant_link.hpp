@@ -126,6 +126,14 @@ class ParticipantLink {
   std::shared_ptr<std::vector<double>> buffer(std::size_t size) { return pool_.acquire(size); }
 
   double dt() const { return start_.dt; }
+  /// The coupling dt of `step`: dt(), or a timestep change that has arrived
+  /// and takes effect at or before `step`. A change is applied (dt(),
+  /// n_steps()) by the receive of its first step, but the coupler sends it to
+  /// the DEM one step early, so that the DEM can prepare that step's grain
+  /// forces before its positions arrive (coupler/README.md).
+  double dt_at(std::uint64_t step) const {
+    return held_change_ && step >= held_change_->effective_step ? held_change_->dt : start_.dt;
+  }
   std::uint64_t n_steps() const { return start_.n_steps; }
   std::uint32_t subcycles() const { return start_.subcycles; }
   const StartInfo& start_info() const { return start_; }
@@ -144,6 +152,7 @@ class ParticipantLink {
   std::unique_ptr<zmq::context_t> own_context_;
   zmq::socket_t socket_;
   StartInfo start_;
+  std::optional<DtChange> held_change_;  // arrived, effective from a later step
   double silence_timeout_;
   BufferPool<double> pool_;
   std::uint64_t last_step_ = 0;
