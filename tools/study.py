@@ -507,7 +507,7 @@ class Study:
         start = time.monotonic()
         output = LauncherOutput(start)
         tail = []
-        with open(os.path.join(folder, LAUNCHER_LOG), "w") as log:
+        with open(os.path.join(folder, LAUNCHER_LOG), "w", buffering=1) as log:  # line by line: tail -f shows it
             log.write(" ".join(command) + "\n")
             self.process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                             bufsize=1, preexec_fn=die_with_parent, errors="replace")
