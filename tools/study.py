@@ -639,7 +639,7 @@ def analyse(study, records_of):
         keys = sorted({k for r in records for k in r["headline"]}, key=headline_order)
         for name in keys:
             stats[name] = analysis.mean_spread([r["headline"].get(name) for r in records])
-        row = {"name": v["name"], "set": resolved_set(study, v), "records": records, "stats": stats,
+        row = {"name": v["name"], "set": resolved_set(study, v), "own_set": v["set"], "records": records, "stats": stats,
                "stages": stage_summary(records)}
         if records and grid is not None:
             on_grid = [analysis.on_grid(b, grid) for b in curves[v["name"]]]
@@ -741,8 +741,10 @@ def write_json(out, study, result, failed):
         json.dump(clean(doc), fh, indent=2)
 
 
-def overrides_text(row):
-    return ", ".join("%s=%s" % (k, toml_value(v)) for k, v in row["set"].items()) or "(the base case)"
+def overrides_text(row, own=False):
+    """The overrides of a variant as run, or (own) without the study's common ones."""
+    overrides = row["own_set"] if own else row["set"]
+    return ", ".join("%s=%s" % (k, toml_value(v)) for k, v in overrides.items()) or "(the base case)"
 
 
 def fmt(value, digits=4, scale=1.0):
@@ -824,6 +826,7 @@ def write_markdown(out, study, result, failed):
                   "; every run also has " + ", ".join("`--set %s=%s`" % (k, toml_value(v))
                                                       for k, v in study["common"].items())
                   if study["common"] else "", kind, ref["name"]), "",
+              "Overrides: each variant's own (the study's common ones above apply to every run). "
               "An error is *significant* when |mean − mean_ref| > spread + spread_ref. Wall times are the "
               "means over the seeds; *stage* is from the launcher's start to the main run's (the --set check and "
               "making or reusing the stages), *run* the main run; *cost* is the whole wall time with a reused "
@@ -836,7 +839,7 @@ def write_markdown(out, study, result, failed):
     for row in rows:
         s, e = row["stats"], row.get("errors", {})
         if not row["records"]:
-            lines.append("| %s | %s | no completed run |%s" % (row["name"], overrides_text(row), " |" * 13))
+            lines.append("| %s | %s | no completed run |%s" % (row["name"], overrides_text(row, own=True), " |" * 13))
             continue
         peak = s.get("peak_pull_force_N", (float("nan"), float("nan"), 0))
         strain = s.get("leading_end_strain_at_peak", (float("nan"), float("nan"), 0))
@@ -844,7 +847,7 @@ def write_markdown(out, study, result, failed):
         curve = row.get("curve_comparison")
         is_ref = row is ref
         lines.append("| %s | %s | %s | %s | %s | %s%s | %s | %s | %s ± %s | %s | %s | %s ± %s | %s | %s | %s | %s |" % (
-            ("**%s** (reference)" % row["name"]) if is_ref else row["name"], overrides_text(row),
+            ("**%s** (reference)" % row["name"]) if is_ref else row["name"], overrides_text(row, own=True),
             fmt(s["particles"][0], 6), fmt(s["coupling_steps"][0], 6), fmt(s["fe_substeps"][0], 7),
             fmt(s["stage_s"][0], 3), " (%s)" % stages if stages else "", fmt(s["run_s"][0], 3), fmt(s["cost_s"][0], 3),
             fmt(peak[0], 4, 1e-3), fmt(peak[1], 2, 1e-3),
@@ -861,8 +864,9 @@ def write_markdown(out, study, result, failed):
         for k, label, scale, unit in HEADLINE:
             if k in ref["stats"]:
                 mean, spread, _ = ref["stats"][k]
-                lines.append("- %s: %s ± %s %s (%s %%)" % (label, fmt(mean, 4, scale), fmt(spread, 2, scale), unit,
-                                                          fmt(100 * spread / abs(mean), 2) if mean else "-"))
+                lines.append("- %s: %s ± %s%s (%s %%)" % (label, fmt(mean, 4, scale), fmt(spread, 2, scale),
+                                                         " " + unit if unit else "",
+                                                         fmt(100 * spread / abs(mean), 2) if mean else "-"))
         if "curve" in ref:
             lines.append("- force–displacement curve: RMS spread %.2f %% of the peak" % (
                 100 * float(np.sqrt(np.mean(ref["curve"][1] ** 2))) / abs(ref["stats"]["peak_pull_force_N"][0])))
