@@ -480,13 +480,20 @@ class Study:
         return sum(times) / len(times) if times else None
 
     def eta(self, per_run, pending_after, output, now):
-        if per_run is None:
-            return None
+        """Seconds left in the study: the current run's (its own ETA, else
+        the estimate less its time so far), then `per_run` for each run
+        after it; before any run completed, the current run's whole time
+        (so far plus its ETA) stands for per_run."""
+        current = None
         if output.eta is not None:
             eta, at = output.eta
             current = max(0.0, eta - (now - at))
-        else:
+        elif per_run is not None:
             current = max(0.0, per_run - (now - output.start))
+        if current is None:
+            return None
+        if per_run is None:
+            per_run = (now - output.start) + current
         return current + per_run * pending_after
 
     def run_one(self, run, k, n, pending_after, done_records):
@@ -860,7 +867,8 @@ def write_markdown(out, study, result, failed):
             "-" if is_ref or not curve else ("yes" if curve["significant"] else "no")))
     lines += [""]
     if ref["records"]:
-        lines += ["The reference's own spread over its %d seed(s) (%s):" % (len(ref["records"]), kind), ""]
+        lines += ["The reference's own spread over its %d seed%s, as %s:" % (
+            len(ref["records"]), "s" * (len(ref["records"]) != 1), kind), ""]
         for k, label, scale, unit in HEADLINE:
             if k in ref["stats"]:
                 mean, spread, _ = ref["stats"][k]
