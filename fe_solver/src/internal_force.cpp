@@ -113,15 +113,115 @@ InternalForce::InternalForce(const PipeModel& model, const Material& material, K
         mode_residual_floor_[e] += 1e-12 * material.initial_youngs_modulus() * model.jxw[e * nq + q] *
                                    norm(&model.enhanced_gradients[(e * nq + q) * 9], 9);
   }
+  if (material.is_linear() && material.n_history() == 0 && kinematics == Kinematics::small_strain) {
+    switch (model.nodes_per_element) {
+      case 8: build_element_stiffness<8>(); break;
+      case 27: build_element_stiffness<27>(); break;
+      default: break;
+    }
+  }
+}
+
+template <unsigned NPE>
+void InternalForce::build_element_stiffness() {
+  constexpr unsigned n = 3 * NPE;
+  const bool modes = !model_.enhanced_gradients.empty();
+  element_stiffness_.clear();
+  element_stiffness_index_.assign(model_.n_elements, 0);
+  std::vector<double> k(n * n);
+  for (std::size_t e = 0; e < model_.n_elements; ++e) {
+    for (unsigned column = 0; column < n; ++column) {
+      double u[NPE][3] = {};
+      u[column / 3][column % 3] = 1.0;
+      double f[NPE][3];
+      if constexpr (NPE == 8) {
+        if (modes) {
+          // The modes in equilibrium with u: alpha = -K_aa^-1 K_au u, exact
+          // for the linear law (incompatible_modes.hpp).
+          constexpr unsigned n_alpha = kIncompatibleModes;
+          const double* k_inverse = &modes_.mode_stiffness_inverse[e * n_alpha * n_alpha];
+          const double* k_au = &modes_.mode_coupling[e * n_alpha * n];
+          double alpha[n_alpha];
+          for (unsigned row = 0; row < n_alpha; ++row) {
+            double sum = 0.0;
+            for (unsigned c = 0; c < n_alpha; ++c) sum -= k_inverse[row * n_alpha + c] * k_au[c * n + column];
+            alpha[row] = sum;
+          }
+          double residual[n_alpha];
+          evaluate_enhanced_element(e, u, alpha, nullptr, f, residual);
+        } else {
+          evaluate_plain_element<NPE>(e, u, nullptr, f);
+        }
+      } else {
+        evaluate_plain_element<NPE>(e, u, nullptr, f);
+      }
+      for (unsigned row = 0; row < n; ++row) k[row * n + column] = f[row / 3][row % 3];
+    }
+    // Share the matrix of an earlier element that agrees to round-off.
+    double largest = 0.0;
+    for (double value : k) largest = std::max(largest, std::abs(value));
+    const std::size_t n_unique = element_stiffness_.size() / (n * n);
+    std::size_t match = n_unique;
+    for (std::size_t m = 0; m < n_unique && match == n_unique; ++m) {
+      const double* other = &element_stiffness_[m * n * n];
+      bool same = true;
+      for (unsigned i = 0; i < n * n && same; ++i) same = std::abs(other[i] - k[i]) <= 1e-12 * largest;
+      if (same) match = m;
+    }
+    if (match == n_unique) element_stiffness_.insert(element_stiffness_.end(), k.begin(), k.end());
+    element_stiffness_index_[e] = static_cast<std::uint32_t>(match);
+  }
+}
+
+template <unsigned NPE>
+void InternalForce::compute_from_element_stiffness(const double* displacement, double* force) const {
+  constexpr unsigned n = 3 * NPE;
+  using ElementMatrix = Eigen::Matrix<double, n, n, Eigen::RowMajor>;
+  using ElementVector = Eigen::Matrix<double, n, 1>;
+  for (std::size_t e = 0; e < model_.n_elements; ++e) {
+    const std::uint32_t* nodes = &model_.element_nodes[e * NPE];
+    ElementVector u;
+    for (unsigned a = 0; a < NPE; ++a)
+      for (unsigned c = 0; c < 3; ++c) u[3 * a + c] = displacement[3 * nodes[a] + c];
+    const ElementVector f =
+        Eigen::Map<const ElementMatrix>(&element_stiffness_[std::size_t(element_stiffness_index_[e]) * n * n]) * u;
+    for (unsigned a = 0; a < NPE; ++a)
+      for (unsigned c = 0; c < 3; ++c) force[3 * nodes[a] + c] += f[3 * a + c];
+  }
 }
 
 void InternalForce::compute(const double* displacement, double* force) {
   std::fill(force, force + model_.n_dofs(), 0.0);
+  if (!element_stiffness_.empty()) {
+    if (model_.nodes_per_element == 8) return compute_from_element_stiffness<8>(displacement, force);
+    return compute_from_element_stiffness<27>(displacement, force);
+  }
   if (!model_.enhanced_gradients.empty()) return compute_with_modes(displacement, force);
   switch (model_.nodes_per_element) {
     case 8: compute_for<8>(displacement, force); break;
     case 27: compute_for<27>(displacement, force); break;
     default: throw std::logic_error("internal force: unsupported element");
+  }
+}
+
+template <unsigned NPE>
+void InternalForce::evaluate_plain_element(std::size_t e, const double (&u)[NPE][3], double* history,
+                                           double (&f)[NPE][3]) const {
+  const unsigned nq = model_.quadrature_points_per_element;
+  const std::size_t n_history = material_.n_history();
+  for (auto& row : f) row[0] = row[1] = row[2] = 0.0;
+  for (unsigned q = 0; q < nq; ++q) {
+    const double* grad = &model_.shape_gradients[(e * nq + q) * NPE * 3];
+    double h[3][3] = {};  // H_iJ = sum_a u_ai dN_a/dX_J
+    for (unsigned a = 0; a < NPE; ++a)
+      for (unsigned i = 0; i < 3; ++i)
+        for (unsigned J = 0; J < 3; ++J) h[i][J] += u[a][i] * grad[3 * a + J];
+    double p[3][3];
+    weighted_stress(material_, kinematics_, h, n_history && history ? history + q * n_history : nullptr,
+                    model_.jxw[e * nq + q], p);
+    for (unsigned a = 0; a < NPE; ++a)
+      for (unsigned i = 0; i < 3; ++i)
+        f[a][i] += p[i][0] * grad[3 * a] + p[i][1] * grad[3 * a + 1] + p[i][2] * grad[3 * a + 2];
   }
 }
 
@@ -132,23 +232,10 @@ void InternalForce::compute_for(const double* displacement, double* force) {
   for (std::size_t e = 0; e < model_.n_elements; ++e) {
     const std::uint32_t* nodes = &model_.element_nodes[e * NPE];
     double u[NPE][3];
-    double f[NPE][3] = {};
+    double f[NPE][3];
     for (unsigned a = 0; a < NPE; ++a)
       for (unsigned c = 0; c < 3; ++c) u[a][c] = displacement[3 * nodes[a] + c];
-    for (unsigned q = 0; q < nq; ++q) {
-      const double* grad = &model_.shape_gradients[(e * nq + q) * NPE * 3];
-      double h[3][3] = {};  // H_iJ = sum_a u_ai dN_a/dX_J
-      for (unsigned a = 0; a < NPE; ++a)
-        for (unsigned i = 0; i < 3; ++i)
-          for (unsigned J = 0; J < 3; ++J) h[i][J] += u[a][i] * grad[3 * a + J];
-      const std::size_t point = e * nq + q;
-      double p[3][3];
-      weighted_stress(material_, kinematics_, h, n_history ? &history_[point * n_history] : nullptr,
-                      model_.jxw[point], p);
-      for (unsigned a = 0; a < NPE; ++a)
-        for (unsigned i = 0; i < 3; ++i)
-          f[a][i] += p[i][0] * grad[3 * a] + p[i][1] * grad[3 * a + 1] + p[i][2] * grad[3 * a + 2];
-    }
+    evaluate_plain_element<NPE>(e, u, n_history ? &history_[e * nq * n_history] : nullptr, f);
     for (unsigned a = 0; a < NPE; ++a)
       for (unsigned c = 0; c < 3; ++c) force[3 * nodes[a] + c] += f[a][c];
   }

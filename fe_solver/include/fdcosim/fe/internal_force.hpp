@@ -7,6 +7,14 @@
 // element by element, so successive calls must follow the motion (as the
 // explicit loop's do).
 //
+// A linear material under small strain has f_int = K u exactly: each
+// element's stiffness (condensed over its incompatible modes, which are then
+// the exact static condensation) is formed once, by evaluating the element
+// at unit displacements, and compute() is a 24 x 24 (or 81 x 81) product per
+// element, a fraction of the quadrature's cost (bench/fe). Elements whose
+// matrices agree to 1e-12 of the largest entry (translates along the pipe)
+// share one matrix.
+//
 // Kinematics:
 // - small strain: eps = sym(grad u), stress = Cauchy, f_a = int sigma grad N_a dV;
 // - finite strain (total Lagrangian): F = I + Grad u, E = (F^T F - I)/2,
@@ -17,6 +25,7 @@
 #include <fdcosim/fe/material.hpp>
 #include <fdcosim/fe/pipe_model.hpp>
 
+#include <cstdint>
 #include <vector>
 
 namespace fdcosim::fe {
@@ -33,12 +42,23 @@ class InternalForce {
   void compute(const double* displacement, double* force);
 
   const std::vector<double>& history() const { return history_; }
+  /// True when compute() is the precomputed f = K u (linear, small strain).
+  bool uses_element_stiffness() const { return !element_stiffness_.empty(); }
   Kinematics kinematics() const { return kinematics_; }
   const Material& material() const { return material_; }
 
  private:
   template <unsigned NodesPerElement>
   void compute_for(const double* displacement, double* force);
+  // Element e's nodal forces f at its nodal displacements u by quadrature
+  // (no incompatible modes); history that of its points (updated).
+  template <unsigned NodesPerElement>
+  void evaluate_plain_element(std::size_t e, const double (&u)[NodesPerElement][3], double* history,
+                              double (&f)[NodesPerElement][3]) const;
+  template <unsigned NodesPerElement>
+  void build_element_stiffness();
+  template <unsigned NodesPerElement>
+  void compute_from_element_stiffness(const double* displacement, double* force) const;
   void compute_with_modes(const double* displacement, double* force);
   // d R / d alpha of element e (9 x 9, row-major) at u and alpha.
   void mode_tangent(std::size_t e, const double (&u)[8][3], const double* alpha, const double* history,
@@ -62,6 +82,12 @@ class InternalForce {
   std::vector<double> last_displacement_;   // the displacement of the last call
   std::vector<double> history_scratch_;     // one element's history while its modes are solved
   std::vector<double> mode_residual_floor_;  // per element: residual of round-off-level stress
+  // Linear, small strain: the distinct element stiffness matrices (row-major)
+  // and which one each element uses. Elements that are translates of one
+  // another (the pipe's rings along its axis) share one, so the matrices
+  // stay in cache.
+  std::vector<double> element_stiffness_;
+  std::vector<std::uint32_t> element_stiffness_index_;
 };
 
 /// The strain measure of `kinematics` from the displacement gradient H = Grad u.
