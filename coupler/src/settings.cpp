@@ -17,6 +17,22 @@ std::string to_string(Scheme scheme) {
   return "?";
 }
 
+std::string lagged_scheme_refusal(Scheme scheme) {
+  // Measured with `fdcosim study` (cases/pullout_quick/studies/lag.toml and the
+  // same variants on tests/end_to_end/pullout_tiny.toml, two seeds):
+  // docs/speed-vs-error.md. The mechanism: forces one or two steps late
+  // against the stiff interface springs act as negative damping on the pipe.
+  const std::string measured =
+      scheme == Scheme::parallel
+          ? "parallel changes the peak pull force by -11 % on cases/pullout_quick and +11 % on the tiny "
+            "end-to-end case (+4.6 % and +7.6 % with lag_compensation)"
+          : "pipelined goes unstable on cases/pullout_quick (the pipe surface jumps 0.8 mm in one step, with or "
+            "without lag_compensation) and changes the tiny end-to-end case's peak by -30 % (-13 % compensated)";
+  return "refused for a coupled run: its lag against the stiff interface springs acts as negative damping; " + measured +
+         ", beyond the 2 % tolerance against serial. serial overlaps the two solvers' work and costs the same on "
+         "one machine; set [coupling] accept_lag_error = true to run it anyway";
+}
+
 unsigned force_lag(Scheme scheme) { return scheme == Scheme::serial ? 0 : scheme == Scheme::parallel ? 1 : 2; }
 unsigned position_lag(Scheme scheme) { return scheme == Scheme::pipelined ? 1 : 0; }
 
@@ -76,6 +92,13 @@ CouplingSettings read_coupling_settings(const casefile::Section& root, bool coup
   if (settings.lag_compensation && settings.scheme == Scheme::serial)
     coupling.fail("lag_compensation", "meaningless with scheme = \"serial\", which has no lag (set parallel or pipelined, "
                                       "or leave lag_compensation out)");
+  settings.accept_lag_error = coupling.boolean(
+      "accept_lag_error", false,
+      "run parallel or pipelined in a coupled case although their measured error passes the 2 % tolerance");
+  // A permission, not a parameter: with serial it grants nothing and is kept,
+  // so that --set coupling.scheme=serial works on a case that sets it.
+  if (coupled && settings.scheme != Scheme::serial && !settings.accept_lag_error)
+    coupling.fail("scheme", lagged_scheme_refusal(settings.scheme));
   settings.fe_subcycling = coupling.boolean("fe_subcycling", false,
                                             "let the FE subcycle inside a coupling step set by the DEM's stable step");
   if (coupling.has("n_steps"))

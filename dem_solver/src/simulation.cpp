@@ -175,8 +175,11 @@ void Simulation::finish_step() {
     if (moved > half_skin) {
       std::ostringstream message;
       message << "boundary " << boundaries_[k]->name() << " moved " << moved - displacement_at_prepare_[k]
-              << " m in step " << step_ << " (t = " << time_ << " s), more than its velocity allowed ("
-              << boundaries_[k]->motion_bound(dt_) << " m): its contacts may be missed";
+              << " m in step " << step_ << " (t = " << time_ << " s; " << moved
+              << " m since the last neighbour rebuild), past half the Verlet skin (" << half_skin
+              << " m), which its velocity had not announced (" << boundaries_[k]->motion_bound(dt_)
+              << " m): its contacts could be missed, so the step stops here. A surface jumping this far in one "
+                 "step is unstable, not physical (check the coupling scheme and the timestep)";
       throw std::runtime_error(message.str());
     }
     boundaries_[k]->add_contact_forces(particles_, context);

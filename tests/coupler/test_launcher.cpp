@@ -71,7 +71,7 @@ class Launcher : public ::testing::Test {
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-const char* coupled_case = "[case]\nname = \"scripted\"\n[coupling]\nn_steps = 200\nscheme = \"parallel\"\n";
+const char* coupled_case = "[case]\nname = \"scripted\"\n[coupling]\nn_steps = 200\nscheme = \"parallel\"\naccept_lag_error = true\n";
 
 TEST_F(Launcher, CoupledRunCompletesAndKeepsTheLogs) {
   write_case("case.toml", coupled_case);

@@ -41,7 +41,7 @@ TEST(Settings, ErrorsNameKeyValueAndExpectation) {
   EXPECT_NE(safety.find("coupling.safety = 1.5"), std::string::npos) << safety;
   const std::string unknown = error_of("[case]\nname=\"x\"\n[coupling]\nend_time=1\ntimestep=3\n");
   EXPECT_NE(unknown.find("coupling.timestep"), std::string::npos) << unknown;
-  const std::string length = error_of("[case]\nname=\"x\"\n[coupling]\nscheme=\"parallel\"\n");
+  const std::string length = error_of("[case]\nname=\"x\"\n[coupling]\nscheme=\"parallel\"\naccept_lag_error=true\n");
   EXPECT_NE(length.find("coupling.end_time"), std::string::npos) << length;
   const std::string both = error_of("[case]\nname=\"x\"\n[coupling]\nend_time=1\nn_steps=10\n");
   EXPECT_NE(both.find("not both"), std::string::npos) << both;

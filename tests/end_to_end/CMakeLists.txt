@@ -10,3 +10,11 @@ add_test(NAME end_to_end.pullout_tiny
                  ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_SOURCE_DIR}/pullout_tiny.toml
                  ${CMAKE_CURRENT_BINARY_DIR}/pullout_tiny_work)
 set_tests_properties(end_to_end.pullout_tiny PROPERTIES LABELS end_to_end TIMEOUT 1200)
+
+# Every coupling scheme the coupler accepts meets serial's answer on the tiny
+# case within the stated 2 %; the lagged ones are refused with their error.
+add_test(NAME end_to_end.coupling_schemes
+         COMMAND ${FDCOSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_coupling_schemes.py
+                 ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_SOURCE_DIR}/pullout_tiny.toml
+                 ${CMAKE_CURRENT_BINARY_DIR}/coupling_schemes_work)
+set_tests_properties(end_to_end.coupling_schemes PROPERTIES LABELS end_to_end TIMEOUT 600)

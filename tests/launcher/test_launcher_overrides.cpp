@@ -63,7 +63,7 @@ class LauncherOverrides : public ::testing::Test {
   fs::path root_;
 };
 
-const char* const coupled_case = "[case]\nname = \"scripted\"\n[coupling]\nn_steps = 200\nscheme = \"parallel\"\n";
+const char* const coupled_case = "[case]\nname = \"scripted\"\n[coupling]\nn_steps = 200\nscheme = \"parallel\"\naccept_lag_error = true\n";
 
 // A solo DEM case the real fdcosim-dem --check validates ([dem.pull] is read
 // by every scene).

@@ -90,7 +90,7 @@ def main():
         fh.write('[study]\nname = "tiny"\ncase = "%s"\nseeds = [1, 2]\n'
                  'set = { "coupling.trace" = false }   # the trace is the end-to-end test\'s\n'
                  '[reference]\nname = "serial"\n'
-                 '[[variants]]\nname = "parallel"\nset = { "coupling.scheme" = "parallel" }\n'
+                 '[[variants]]\nname = "parallel"\nset = { "coupling.scheme" = "parallel", "coupling.accept_lag_error" = true }\n'
                  '[[variants]]\nname = "friction40"\nset = { dem.soil.friction_angle = 40.0 }\n'
                  % os.path.abspath(case))
     command = [os.path.join(bin_dir, "fdcosim"), "study", study_file, "--out", out, "--stage-cache", cache]

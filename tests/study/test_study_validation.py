@@ -47,7 +47,7 @@ def main():
     nothing = lambda: not os.path.exists(os.path.join(work, "out")) and not os.path.exists(os.path.join(work, "cache"))  # noqa: E731
 
     # 1. the misspelt override of one variant
-    r = study(bin_dir, work, head + '[[variants]]\nname = "parallel"\nset = { "coupling.scheme" = "parallel" }\n'
+    r = study(bin_dir, work, head + '[[variants]]\nname = "parallel"\nset = { "coupling.scheme" = "parallel", "coupling.accept_lag_error" = true }\n'
               '[[variants]]\nname = "typo"\nset = { "fe.pull.sped" = 0.01 }\n')
     check(r.returncode == 1, "a bad override: exit 1 (got %d)" % r.returncode)
     check('variant "typo", seed 1' in r.stderr and "--set fe.pull.sped=0.01" in r.stderr,
@@ -65,7 +65,7 @@ def main():
     check("checked" not in r.stdout and nothing(), "nothing was checked or made")
 
     # 3. --check of a good study
-    r = study(bin_dir, work, head + '[[variants]]\nname = "parallel"\nset = { "coupling.scheme" = "parallel" }\n',
+    r = study(bin_dir, work, head + '[[variants]]\nname = "parallel"\nset = { "coupling.scheme" = "parallel", "coupling.accept_lag_error" = true }\n',
               "--check")
     check(r.returncode == 0, "--check of a good study: exit 0 (got %d)" % r.returncode)
     check("4 runs" in r.stdout and "every run's overrides checked" in r.stdout, "the 4 runs are checked")

@@ -47,7 +47,16 @@ struct CouplingSettings {
   /// Lagged schemes: the FE gets the DEM forces extrapolated linearly over
   /// the lag, and (pipelined) the DEM the FE positions advanced by dt v.
   bool lag_compensation = false;
+  /// Run a lagged scheme (parallel, pipelined) in a coupled case although its
+  /// measured error passes the tolerance (coupler/README.md); refused otherwise.
+  bool accept_lag_error = false;
 };
+
+/// The tolerance a coupling scheme's answer must keep against serial's on the
+/// pull-out (peak force and strain at the peak), and the errors measured for
+/// the lagged schemes, which the refusal quotes (docs/speed-vs-error.md).
+constexpr double scheme_tolerance = 0.02;
+std::string lagged_scheme_refusal(Scheme scheme);
 
 /// Reads [case] and [output] (finishing both: unknown keys are errors).
 /// A relative output dir is relative to the current directory.
