@@ -273,23 +273,41 @@ def slug(text):
     return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("_") or "variant"
 
 
+def case_digest(case_file):
+    """The SHA-256 of the base case file's bytes: a run's inputs with its overrides."""
+    with open(case_file, "rb") as fh:
+        return hashlib.sha256(fh.read()).hexdigest()
+
+
+def make_run(variant, seed, arguments, digest, folder):
+    """One run of `fdcosim run CASE --set ARGUMENTS --out FOLDER`, as Study.run_one
+    and is_done take it; `seed` names it (None: the case's own, not in its
+    label). Its inputs are the case file's digest (case_digest) and the
+    --set arguments, in any order."""
+    inputs = json.dumps({"case_sha256": digest, "set": sorted(arguments)}, sort_keys=True)
+    return {"variant": variant, "seed": seed, "arguments": arguments,
+            "inputs_hash": hashlib.sha256(inputs.encode()).hexdigest()[:16], "folder": folder}
+
+
+def run_label(run):
+    """"VARIANT, seed S", or the variant alone for a run with the case's seed."""
+    return run["variant"] if run["seed"] is None else "%s, seed %d" % (run["variant"], run["seed"])
+
+
 def plan_runs(study, out):
     """The runs of the study: one per distinct (overrides, seed), in the
     order reference, then each variant, each over the seeds. A variant whose
     overrides are another's (the reference's too) shares its runs."""
     runs, by_arguments = [], {}
-    with open(study["case_file"], "rb") as fh:
-        case_digest = hashlib.sha256(fh.read()).hexdigest()
+    digest = case_digest(study["case_file"])
     for variant in [study["reference"]] + study["variants"]:
         variant["runs"] = []
         for seed in study["seeds"]:
             arguments = arguments_of(study, variant, seed)
             key = tuple(sorted(arguments))
             if key not in by_arguments:
-                inputs = json.dumps({"case_sha256": case_digest, "set": sorted(arguments)}, sort_keys=True)
-                run = {"variant": variant["name"], "seed": seed, "arguments": arguments,
-                       "inputs_hash": hashlib.sha256(inputs.encode()).hexdigest()[:16],
-                       "folder": os.path.join(out, "runs", slug(variant["name"]), "seed-%d" % seed)}
+                run = make_run(variant["name"], seed, arguments, digest,
+                               os.path.join(out, "runs", slug(variant["name"]), "seed-%d" % seed))
                 by_arguments[key] = run
                 runs.append(run)
             variant["runs"].append(by_arguments[key])
@@ -451,9 +469,15 @@ def duration(seconds):
 
 
 class Study:
-    def __init__(self, args, study):
+    """Runs the runs of make_run through `fdcosim run`: `args` has fdcosim
+    (the launcher) and stage_cache (None: the launcher's default), `study`
+    case (CASE as given to fdcosim run) and case_file; `what` names the ETA
+    ("study ETA")."""
+
+    def __init__(self, args, study, what="study"):
         self.args = args
         self.study = study
+        self.what = what
         self.live = sys.stdout.isatty()
         self.process = None
         self.interrupted = False
@@ -506,11 +530,11 @@ class Study:
             command += ["--set", argument]
         if self.args.stage_cache:
             command += ["--stage-cache", self.args.stage_cache]
-        tag = "[%d/%d] %s, seed %d" % (k, n, run["variant"], run["seed"])
+        tag = "[%d/%s] %s" % (k, n, run_label(run))
         per_run = self.estimate(done_records)
         self.say("%s: running (%s)%s" % (tag, " ".join("--set " + a for a in run["arguments"]),
-                                         "" if per_run is None else "; study ETA %s" % duration(
-                                             per_run * (pending_after + 1))))
+                                         "" if per_run is None else "; %s ETA %s" % (self.what, duration(
+                                             per_run * (pending_after + 1)))))
         start = time.monotonic()
         output = LauncherOutput(start)
         tail = []
@@ -527,7 +551,8 @@ class Study:
                 if what == "stage":
                     self.say("  " + line)
                 elif what == "progress":
-                    self.say("%s | %s | study ETA %s" % (tag, line, duration(self.eta(per_run, pending_after, output, now))),
+                    self.say("%s | %s | %s ETA %s" % (tag, line, self.what,
+                                                      duration(self.eta(per_run, pending_after, output, now))),
                              transient=True)
             status = self.process.wait()
         self.process = None
@@ -578,8 +603,8 @@ class Study:
             if record:
                 records[id(run)] = record
                 done_records.append(record)
-                self.say("[%d/%d] %s, seed %d: done before with the same inputs, not rerun (%s)" % (
-                    k, n, run["variant"], run["seed"], run["folder"]))
+                self.say("[%d/%d] %s: done before with the same inputs, not rerun (%s)" % (
+                    k, n, run_label(run), run["folder"]))
             else:
                 pending.append((k, run))
         failed = []
