@@ -28,7 +28,8 @@ target_include_directories(fdcosim_launcher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(fdcosim_launcher PUBLIC fdcosim_coupler fdcosim_case PRIVATE PkgConfig::TOMLPP)
 
 # The reports the launcher writes after a run ([report] script) and the study
-# runner of `fdcosim study` (tools/study.py) live beside the executables, in
+# runner of `fdcosim study` (tools/study.py) and the interface calibration of
+# `fdcosim calibrate` on a pull-out (tools/calibrate_interface.py) live beside the executables, in
 # share/fdcosim/, with Debian's python3 (which has the
 # python3-h5py and python3-matplotlib that tools/setup-debian.sh installs).
 find_program(FDCOSIM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -36,7 +37,7 @@ if(NOT FDCOSIM_PYTHON)
   find_program(FDCOSIM_PYTHON python3 REQUIRED)
 endif()
 target_compile_definitions(fdcosim_launcher PRIVATE FDCOSIM_PYTHON="${FDCOSIM_PYTHON}")
-foreach(script pullout_report.py paper_reference.py soil_stress.py study.py study_analysis.py)
+foreach(script pullout_report.py paper_reference.py soil_stress.py study.py study_analysis.py calibrate_interface.py)
   configure_file(${PROJECT_SOURCE_DIR}/tools/${script} ${CMAKE_BINARY_DIR}/share/fdcosim/${script} COPYONLY)
 endforeach()
 configure_file(${PROJECT_SOURCE_DIR}/tools/plot_triaxial.py ${CMAKE_BINARY_DIR}/share/fdcosim/triaxial_report.py COPYONLY)

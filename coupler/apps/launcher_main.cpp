@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <cerrno>
 #include <climits>
 #include <cstring>
 #include <filesystem>
@@ -22,7 +21,9 @@ extern "C" void on_signal(int number) { signal_received = number; }
 const char* usage =
     "usage: fdcosim run CASE [--set KEY=VALUE ...] [--out DIR] [--stage-cache DIR] [--fresh]\n"
     "       fdcosim check CASE [--set KEY=VALUE ...]\n"
-    "       fdcosim calibrate CASE [options of fdcosim-calibrate]\n"
+    "       fdcosim calibrate CASE --target-peak-force N [--key KEY] [--set KEY=VALUE ...] [--tolerance 0.02]\n"
+    "                         [--bounds 15,45] [--max-runs 8] [--out DIR] [--stage-cache DIR]   (a pull-out)\n"
+    "       fdcosim calibrate CASE [options of fdcosim-calibrate]   (a triaxial case)\n"
     "       fdcosim study STUDY.toml [--out DIR] [--stage-cache DIR] [--check]\n"
     "       fdcosim --help | --version\n"
     "\n"
@@ -33,8 +34,12 @@ const char* usage =
     "         the failing process's message otherwise (130 when interrupted)\n"
     "  check  validates the case without running it: [case], [coupling], [output] here,\n"
     "         [fe] and [dem] through fdcosim-fe --check / fdcosim-dem --check\n"
-    "  calibrate  searches DEM micro-parameters against target macro properties with\n"
-    "         triaxial runs (fdcosim-calibrate --help)\n"
+    "  calibrate  a pull-out case ([dem] scene \"pullout\"): the interface friction angle (--key)\n"
+    "         matched to a target peak pull force, secant and Illinois on the peaks of fdcosim run\n"
+    "         (resumes; writes calibration.md and calibration.json into DIR, default\n"
+    "         results/calibrate-NAME; README \"Calibrating the interface friction\"); a triaxial\n"
+    "         case: searches DEM micro-parameters against target macro properties with triaxial\n"
+    "         runs (fdcosim-calibrate --help)\n"
     "  study  a speed-against-error study: the variants of a study file, each over its packing\n"
     "         seeds, through fdcosim run (stages shared), against its reference; resumes where it\n"
     "         stopped; writes study.md, study.csv, study.json and pareto.png into DIR (default\n"
@@ -77,14 +82,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (command == "calibrate") {
-      // One program per job: the calibration search lives in fdcosim-calibrate.
-      const std::string program = (bin_dir(argv[0]) / "fdcosim-calibrate").string();
-      std::vector<char*> args = {const_cast<char*>(program.c_str())};
-      for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
-      args.push_back(nullptr);
-      ::execv(program.c_str(), args.data());
-      std::cerr << "fdcosim: cannot start " << program << ": " << std::strerror(errno) << std::endl;
-      return 1;
+      // One program per job: tools/calibrate_interface.py for a pull-out, fdcosim-calibrate for a triaxial case.
+      return fdcosim::launcher::run_calibration(bin_dir(argv[0]), std::vector<std::string>(argv + 2, argv + argc));
     }
     if (command == "study") {
       // One program per job: the study runner is tools/study.py.

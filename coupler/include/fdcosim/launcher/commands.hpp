@@ -1,4 +1,4 @@
-// The launcher's commands: `fdcosim run`, `fdcosim check` and `fdcosim study`.
+// The launcher's commands: `fdcosim run`, `fdcosim check`, `fdcosim study` and `fdcosim calibrate`.
 #pragma once
 
 #include <atomic>
@@ -42,5 +42,14 @@ int check_case(const RunOptions& options);
 /// telling it to run the variants with the fdcosim of `bin_dir`. Returns
 /// (1) only when that cannot start.
 int run_study(const std::filesystem::path& bin_dir, const std::vector<std::string>& args);
+
+/// `fdcosim calibrate CASE [options]`: replaces this process with the
+/// calibration of the case's [dem] scene: a pull-out's interface friction
+/// matched to a target peak force, share/fdcosim/calibrate_interface.py
+/// (tools/calibrate_interface.py), or otherwise (a triaxial case) the
+/// micro-parameter search fdcosim-calibrate of `bin_dir`, with `args` as
+/// given. `--help` first says which is which. Returns (1) only when that
+/// cannot start.
+int run_calibration(const std::filesystem::path& bin_dir, const std::vector<std::string>& args);
 
 }  // namespace fdcosim::launcher
