@@ -233,6 +233,11 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
     walls->finish();
   }
   if (const auto interface = dem.optional_section("interface")) {
+    s.interface_stiffness = read_stiffness(
+        *interface, "K_N of a sphere-interface contact (rigid: 2 E r, 'equal to that of the particles')");
+    // Rigid: K_N = 2 E_s r with the grain's modulus; the interface's is unused.
+    interface->refuse_unless("particle_modulus", s.interface_stiffness != WallStiffness::rigid,
+                             interface->path() + ".stiffness = \"rigid\" (K_N = 2 E r of the grain)");
     s.interface_modulus = interface->number("particle_modulus", s.interface_modulus, cf::positive(),
                                             "interface material modulus, Pa (Table 2: 150 MPa)");
     s.interface_stiffness_ratio = interface->number("stiffness_ratio", s.interface_stiffness_ratio,
@@ -240,8 +245,6 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
     s.interface_friction_deg = interface->number("friction_angle", s.interface_friction_deg,
                                                  cf::between(0.0, 89.0),
                                                  "interface micro friction, degrees (Table 2: 40)");
-    s.interface_stiffness = read_stiffness(
-        *interface, "K_N of a sphere-interface contact (rigid: 2 E r, 'equal to that of the particles')");
     interface->finish();
   }
   if (const auto box = dem.optional_section("box")) {
@@ -257,6 +260,7 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
         box->text("top_wall", "rigid", {"rigid", "flexible"},
                   "the servo top wall: one rigid plate holding the mean surcharge, or a membrane whose nodes each "
                   "hold it, as the sand it replaces would (wall_membrane.hpp)") == "flexible";
+    box->refuse_unless("top_node_spacing", flexible_top, box->path() + ".top_wall = \"rigid\" (one plate)");
     const double spacing = box->number("top_node_spacing", 0.25, cf::positive(),
                                        "distance between the flexible top wall's nodes, m (several grains)");
     s.top_node_spacing = flexible_top ? spacing : 0.0;
@@ -277,6 +281,8 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
                                 "the stand-in for the pipe while the packing is made: held in place, or free to "
                                 "move vertically under the soil and its own weight (paper 3.3: the model settles "
                                 "freely under gravity)") == "settles";
+    pipe->refuse_unless("mass_per_length", s.pipe_settles,
+                        pipe->path() + ".packing_motion = \"fixed\" (the stand-in is held in place)");
     s.pipe_mass_per_length =
         pipe->number("mass_per_length", s.pipe_mass_per_length, cf::positive(),
                      "mass of the settling stand-in per metre, kg/m (MDPE pipe 114.3 x 10.3 mm: 3.16)");

@@ -107,12 +107,17 @@ FeSettings read_fe_settings(const Section& fe) {
                                                  "(u_x = 0 only) or free"));
     settings.trailing_end = parse_support(s->text("trailing_end", "free", {"free", "axial", "fixed"},
                                                   "trailing end (x = 0): free, axial (u_x = 0 only) or fixed"));
+    s->refuse_unless("pulled_components", settings.leading_end == EndSupport::pulled,
+                     s->path() + ".leading_end = \"" + to_string(settings.leading_end) + "\" (not pulled)");
     settings.pull.all_components =
         s->text("pulled_components", "axial", {"axial", "all"},
                 "pulled face: only u_x prescribed (axial) or u_y = u_z = 0 as well (all)") == "all";
     s->finish();
   }
   if (const auto s = fe.optional_section("pull")) {
+    const std::string not_pulled = std::string("fe.supports.leading_end = \"") + to_string(settings.leading_end) + "\" (not pulled)";
+    for (const char* key : {"speed", "target_displacement", "start_time"})
+      s->refuse_unless(key, settings.leading_end == EndSupport::pulled, not_pulled);
     settings.pull.speed = s->number("speed", 0.01, casefile::positive(), "pull speed of the leading-end face, m/s");
     settings.pull.target_displacement = s->number("target_displacement", 0.015, casefile::non_negative(),
                                                   "leading-end displacement to pull to, m (paper: 15 mm)");
@@ -125,6 +130,7 @@ FeSettings read_fe_settings(const Section& fe) {
     settings.loads.end_force = s->number("end_force", 0.0, casefile::any(),
                                          "axial force spread over the leading-end face, N (+x)");
     settings.loads.self_weight = s->boolean("self_weight", false, "apply the pipe's own weight");
+    s->refuse_unless("gravity", settings.loads.self_weight, s->path() + ".self_weight = false (no weight applied)");
     const auto g = s->numbers("gravity", {0.0, 0.0, -9.81}, 3, "gravity vector, m/s^2");
     std::copy(g.begin(), g.end(), settings.loads.gravity.begin());
     settings.loads.ramp_time = s->number("ramp_time", 0.0, casefile::non_negative(),

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <mutex>
 #include <set>
+#include <iomanip>
 #include <sstream>
 
 namespace fdcosim::casefile {
@@ -47,6 +48,21 @@ std::string show(const toml::node& node) {
     out << "a table";
   } else if (node.is_array()) {
     out << *node.as_array();
+  } else if (const auto* f = node.as_floating_point()) {
+    // The shortest form that reads back to the same double: 0.1, not
+    // 0.10000000000000001; 1.5e+09, not 1500000000.0; 15.0 as 15.0.
+    const double value = f->get();
+    for (int digits = 6; digits <= 17; ++digits) {
+      std::ostringstream attempt;
+      attempt << std::setprecision(digits) << value;
+      std::string text = attempt.str();
+      if (digits == 17 || std::stod(text) == value) {
+        // A float stays a float: 15.0, not 15.
+        if (text.find_first_of(".eni") == std::string::npos) text += ".0";
+        out << text;
+        break;
+      }
+    }
   } else {
     node.visit([&out](const auto& value) { out << value; });
   }
@@ -103,6 +119,11 @@ void Section::fail(std::string_view key, std::string_view message) const {
   std::string text = file_->display + ": " + dotted(key);
   if (auto n = table_->get(key)) text += " = " + show(*n);
   throw CaseError(text + ": " + std::string(message));
+}
+
+void Section::refuse_unless(std::string_view key, bool meaningful, std::string_view overridden_by) const {
+  if (meaningful || !has(key)) return;
+  fail(key, "meaningless with " + std::string(overridden_by) + ", which overrides it: leave it out, or change that");
 }
 
 void Section::bad_value(std::string_view key, std::string_view expected, std::string_view doc) const {

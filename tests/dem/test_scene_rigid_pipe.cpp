@@ -64,6 +64,33 @@ TEST(SceneRigidPipe, CaseKeysAreCheckedWhereRead) {
   EXPECT_DOUBLE_EQ(s.servo.target_stress, 5.6e3);
 }
 
+// A key that another option makes meaningless is refused, naming that option:
+// under stiffness = "rigid" the interface contact takes the grain's own
+// K_N = 2 E r (material.hpp), so a particle_modulus there would be ignored;
+// likewise the flexible top wall's node spacing with a rigid plate, and the
+// settling stand-in's mass with a stand-in held in place. Each is accepted
+// where its option gives it a meaning.
+TEST(SceneRigidPipe, KeysMadeMeaninglessByAnotherOptionAreRefused) {
+  const auto message_of = [](const std::string& text) {
+    try {
+      read_scene_settings(casefile::CaseFile::parse("[dem]\nscene = \"pullout\"\n" + text, "m.toml"));
+    } catch (const casefile::CaseError& error) {
+      return std::string(error.what());
+    }
+    return std::string();
+  };
+  const std::string rigid = message_of("[dem.interface]\nstiffness = \"rigid\"\nparticle_modulus = 1.5e9\n");
+  EXPECT_NE(rigid.find("dem.interface.particle_modulus = 1.5e+09"), std::string::npos) << rigid;
+  EXPECT_NE(rigid.find("meaningless with dem.interface.stiffness = \"rigid\""), std::string::npos) << rigid;
+  EXPECT_EQ(message_of("[dem.interface]\nstiffness = \"yade_facet\"\nparticle_modulus = 1.5e9\n"), "");
+  const std::string plate = message_of("[dem.box]\ntop_wall = \"rigid\"\ntop_node_spacing = 0.2\n");
+  EXPECT_NE(plate.find("meaningless with dem.box.top_wall = \"rigid\""), std::string::npos) << plate;
+  EXPECT_EQ(message_of("[dem.box]\ntop_wall = \"flexible\"\ntop_node_spacing = 0.2\n"), "");
+  const std::string held = message_of("[dem.pipe]\npacking_motion = \"fixed\"\nmass_per_length = 3.16\n");
+  EXPECT_NE(held.find("meaningless with dem.pipe.packing_motion = \"fixed\""), std::string::npos) << held;
+  EXPECT_EQ(message_of("[dem.pipe]\npacking_motion = \"settles\"\nmass_per_length = 3.16\n"), "");
+}
+
 TEST(SceneRigidPipe, PullIsBoundedByInterfaceFriction) {
   const SceneSettings s = read_scene_settings(casefile::CaseFile::parse(kSmallCase, "small.toml"));
   const auto out = std::filesystem::temp_directory_path() / ("fdcosim_test_scene_" + std::to_string(::getpid()));

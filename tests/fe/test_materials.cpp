@@ -93,6 +93,22 @@ TEST(Materials, TangentsAreTheDerivativesOfTheStresses) {
 TEST(Materials, ChosenByNameInTheCase) {
   using testing::settings_from;
   EXPECT_EQ(settings_from("[fe]\n").material->name(), "linear_elastic");
+  // Keys another option makes meaningless are refused, naming it: a pull on a
+  // leading end that is not pulled, gravity without the self weight.
+  const auto message_of = [&](const std::string& text) {
+    try {
+      settings_from(text);
+    } catch (const casefile::CaseError& error) {
+      return std::string(error.what());
+    }
+    return std::string();
+  };
+  const std::string pull = message_of("[fe]\n[fe.supports]\nleading_end = \"fixed\"\n[fe.pull]\nspeed = 0.1\n");
+  EXPECT_NE(pull.find("fe.pull.speed = 0.1: meaningless with fe.supports.leading_end = \"fixed\""), std::string::npos)
+      << pull;
+  EXPECT_EQ(message_of("[fe]\n[fe.pull]\nspeed = 0.1\n"), "");
+  const std::string gravity = message_of("[fe]\n[fe.loads]\ngravity = [0, 0, -9.81]\n");
+  EXPECT_NE(gravity.find("meaningless with fe.loads.self_weight = false"), std::string::npos) << gravity;
   const FeSettings kondner = settings_from("[fe.material]\nlaw = \"kondner\"\neta = 5.0\n");
   EXPECT_EQ(kondner.material->name(), "kondner");
   EXPECT_FALSE(kondner.material->is_linear());

@@ -111,6 +111,13 @@ class Section {
   /// relations between several keys.
   [[noreturn]] void fail(std::string_view key, std::string_view message) const;
 
+  /// A key that another option makes meaningless is refused rather than
+  /// silently ignored: if `key` is given while `meaningful` is false, fails
+  /// with "meaningless with <overridden_by>" (e.g. `dem.interface.stiffness =
+  /// "rigid"`, which takes the particles' own stiffness). Call before reading
+  /// the key, or instead of it.
+  void refuse_unless(std::string_view key, bool meaningful, std::string_view overridden_by) const;
+
  private:
   friend class CaseFile;
   Section(std::shared_ptr<const CaseFileData> file, const toml::table* table, std::string path);
