@@ -2,12 +2,15 @@
 
 #include "fdcosim/dem/hdf5_file.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <unordered_map>
+#include <vector>
 
 namespace fdcosim::dem {
 
@@ -53,10 +56,50 @@ std::optional<Box> parse_box_comment(const std::string& line) {
 
 }  // namespace
 
+namespace {
+
+// The first pair of spheres (i < j) overlapping by more than
+// kMaxImportedOverlap of the smaller radius, by a cell grid of the largest
+// diameter (each pair is seen from the cell of its lower-indexed sphere).
+std::optional<std::array<std::size_t, 2>> deep_overlap(const Packing& packing) {
+  const std::size_t n = packing.size();
+  if (n < 2) return std::nullopt;
+  const double cell = 2.0 * *std::max_element(packing.radii.begin(), packing.radii.end());
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells;
+  const auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+  };
+  std::vector<std::array<std::int64_t, 3>> index(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) index[i][c] = static_cast<std::int64_t>(std::floor(packing.positions[i][c] / cell));
+    cells[key(index[i][0], index[i][1], index[i][2])].push_back(i);
+  }
+  std::optional<std::array<std::size_t, 2>> found;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells.find(key(index[i][0] + dx, index[i][1] + dy, index[i][2] + dz));
+          if (it == cells.end()) continue;
+          for (std::size_t j : it->second) {
+            if (j <= i) continue;
+            double d2 = 0.0;
+            for (int c = 0; c < 3; ++c) d2 += std::pow(packing.positions[i][c] - packing.positions[j][c], 2);
+            const double smaller = std::min(packing.radii[i], packing.radii[j]);
+            const double overlap = packing.radii[i] + packing.radii[j] - std::sqrt(d2);
+            if (overlap > kMaxImportedOverlap * smaller && (!found || std::array{i, j} < *found)) found = {{i, j}};
+          }
+        }
+  return found;
+}
+
+}  // namespace
+
 Packing read_packing_text(const std::filesystem::path& path) {
   std::ifstream input(path);
   if (!input) throw PackingFileError(path.string() + ": cannot open packing file");
   Packing packing;
+  std::vector<std::size_t> line_of;  // the file's line of each sphere
   std::string line;
   std::size_t line_number = 0;
   while (std::getline(input, line)) {
@@ -83,8 +126,22 @@ Packing read_packing_text(const std::filesystem::path& path) {
       throw PackingFileError(where() + "radius " + fields[3] + " must be > 0");
     }
     packing.add({values[0], values[1], values[2]}, values[3]);
+    line_of.push_back(line_number);
   }
   if (packing.size() == 0) throw PackingFileError(path.string() + ": no spheres in packing file");
+  if (const auto pair = deep_overlap(packing)) {
+    const auto [i, j] = *pair;
+    double d2 = 0.0;
+    for (int c = 0; c < 3; ++c) d2 += std::pow(packing.positions[i][c] - packing.positions[j][c], 2);
+    const double overlap = packing.radii[i] + packing.radii[j] - std::sqrt(d2);
+    std::ostringstream message;
+    message << path.string() << ":" << line_of[j] << ": the sphere there overlaps the sphere of line " << line_of[i]
+            << " by " << overlap << " m, " << 100.0 * overlap / std::min(packing.radii[i], packing.radii[j])
+            << " % of the smaller radius (at most " << 100.0 * kMaxImportedOverlap
+            << " % is a contact; more is one grain counted twice" << (d2 == 0.0 ? ", here at the same centre" : "")
+            << ")";
+    throw PackingFileError(message.str());
+  }
   return packing;
 }
 

@@ -83,6 +83,33 @@ TEST(IoPacking, BadLinesAreRefusedWithTheirLineNumber) {
   std::filesystem::remove(path);
 }
 
+// Two grains at one centre have no contact normal (NaN in the contact law),
+// and grains overlapping by more than half the smaller radius are one grain
+// counted twice: an imported packing holding either is refused, naming both
+// lines. A touching pair (1 % overlap, as a settled packing holds) and a pair
+// within the limit (40 %) are accepted.
+TEST(IoPacking, CoincidentOrDeeplyOverlappingGrainsAreRefusedNamingTheLines) {
+  const auto path = temp_file("overlap.csv");
+  const auto message_of = [&](const std::string& text) {
+    write_text(path, text);
+    try {
+      read_packing_text(path);
+    } catch (const PackingFileError& error) {
+      return std::string(error.what());
+    }
+    return std::string();
+  };
+  const std::string same = message_of("# grains\n0,0,0,0.1\n1,1,1,0.1\n0,0,0,0.1\n");
+  EXPECT_NE(same.find(":4: the sphere there overlaps the sphere of line 2"), std::string::npos) << same;
+  EXPECT_NE(same.find("same centre"), std::string::npos) << same;
+  const std::string deep = message_of("0,0,0,0.1\n0.09,0,0,0.1\n");  // overlap 0.11 = 110 % of r
+  EXPECT_NE(deep.find(":2:"), std::string::npos) << deep;
+  EXPECT_NE(deep.find("110 %"), std::string::npos) << deep;
+  EXPECT_EQ(message_of("0,0,0,0.1\n0.198,0,0,0.1\n"), "");  // touching: 1 % of r
+  EXPECT_EQ(message_of("0,0,0,0.1\n0.16,0,0,0.1\n5,5,5,0.2\n"), "");  // 40 %: within the limit
+  std::filesystem::remove(path);
+}
+
 TEST(IoPacking, CsvRoundTripIsExact) {
   const auto path = temp_file("round.csv");
   const Packing original = sample_packing();

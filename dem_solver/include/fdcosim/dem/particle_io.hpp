@@ -53,8 +53,16 @@ class PackingFileError : public std::runtime_error {
 };
 
 /// Reads CSV (`x,y,z,r`) or YADE text (`x y z r`) from plain text (gunzip a
-/// .csv.gz first); every radius must be > 0 and every number finite.
+/// .csv.gz first); every radius must be > 0 and every number finite, and no
+/// two spheres may overlap by more than kMaxImportedOverlap of the smaller
+/// radius (coincident centres would give the contact law no normal, i.e.
+/// NaN): the error names both lines and the overlap.
 Packing read_packing_text(const std::filesystem::path& path);
+
+/// The deepest overlap an imported packing may hold, as a fraction of the
+/// smaller radius: a settled packing holds well under 1 %; beyond half the
+/// radius two grains are one grain counted twice, not a contact.
+constexpr double kMaxImportedOverlap = 0.5;
 
 /// Writes CSV with a `# box ...` first line when the box is known.
 void write_packing_csv(const Packing& packing, const std::filesystem::path& path);
