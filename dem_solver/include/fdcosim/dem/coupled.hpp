@@ -1,4 +1,4 @@
-// The DEM side of a coupled run (paper §2.3, DESIGN "one coupling step"),
+// The DEM side of a coupled run (paper §2.3, docs/architecture.md "One coupling step"),
 // independent of the transport: the app feeds it what the coupler sends and
 // sends back what it returns (dem_solver/app/coupled_mode.cpp), and tests
 // drive it with a prescribed motion.

@@ -11,7 +11,7 @@
 //
 // Optionally Cundall's local non-viscous damping acts on top (see
 // set_local_damping): the dynamic-relaxation damping of YADE's grains, which
-// the pipe needs where it rings against them (DESIGN.md, cases/pullout_*).
+// the pipe needs where it rings against them (cases/pullout_*).
 //
 // Prescribed degrees of freedom follow a displacement history; the force
 // that holds them (the reaction) is f_int - P there (quasi-static: the face
