@@ -1,5 +1,8 @@
 #include "fdcosim/dem/coupled.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -7,6 +10,42 @@ namespace fdcosim::dem {
 
 CoupledSoil::CoupledSoil(const SceneSettings& settings, const Packing& packing)
     : model_(make_scene_model(settings, packing, /*rigid_pipe=*/false, packing.box)) {}
+
+void CoupledSoil::refuse_grains_inside(const std::vector<double>& coordinates) const {
+  // The pipe's outer surface is a tube along x: its axis is the mean (y, z)
+  // of the vertices, its radius the least distance of a vertex from it. A
+  // surface that is not such a tube (radii differing by more than a half)
+  // is left to the tunnelling count.
+  const std::size_t n = coordinates.size() / 3;
+  if (n == 0) return;
+  double y = 0.0, z = 0.0, x_min = INFINITY, x_max = -INFINITY;
+  for (std::size_t v = 0; v < n; ++v) {
+    y += coordinates[3 * v + 1] / double(n);
+    z += coordinates[3 * v + 2] / double(n);
+    x_min = std::min(x_min, coordinates[3 * v]);
+    x_max = std::max(x_max, coordinates[3 * v]);
+  }
+  double r_min = INFINITY, r_max = 0.0;
+  for (std::size_t v = 0; v < n; ++v) {
+    const double r = std::hypot(coordinates[3 * v + 1] - y, coordinates[3 * v + 2] - z);
+    r_min = std::min(r_min, r);
+    r_max = std::max(r_max, r);
+  }
+  if (!(r_min > 0.0) || r_max > 1.5 * r_min) return;
+  const ParticleStore& particles = model_.simulation->particles();
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const Vec3& p = particles.position[i];
+    const double radial = std::hypot(p.y() - y, p.z() - z);
+    if (p.x() < x_min || p.x() > x_max || radial >= r_min) continue;
+    std::ostringstream message;
+    message << "grain " << particles.id[i] << " at (" << p.x() << ", " << p.y() << ", " << p.z()
+            << ") m has its centre inside the pipe: " << radial << " m from its axis (y = " << y << ", z = " << z
+            << "), whose outer radius is " << r_min
+            << " m; the packing does not fit this pipe (its [dem.pipe] stand-in, or [fe.pipe] axis_position and "
+               "outside_diameter)";
+    throw std::invalid_argument(message.str());
+  }
+}
 
 void CoupledSoil::attach_interface(const std::vector<std::int64_t>& triangles,
                                    const std::vector<double>& coordinates) {
@@ -27,6 +66,7 @@ void CoupledSoil::attach_interface(const std::vector<std::int64_t>& triangles,
       list[t][k] = static_cast<std::uint32_t>(v);
     }
   }
+  refuse_grains_inside(coordinates);
   auto surface = std::make_unique<TriangleSurface>("interface", n_vertices, std::move(list),
                                                    model_.materials.interface);
   const std::vector<double> zero(coordinates.size(), 0.0);

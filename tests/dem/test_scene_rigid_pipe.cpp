@@ -160,6 +160,33 @@ TEST(SceneRigidPipe, ASettlingStandInRestsOnTheSoilAndIsSavedAtTheCaseAxis) {
   std::filesystem::remove_all(out);
 }
 
+// A grain whose centre starts inside the pipe would be pushed out through the
+// surface at once, or trapped inside: the coupled soil refuses it when the
+// interface arrives, naming the grain and where it is (degenerate geometry).
+TEST(SceneRigidPipe, AGrainInsideThePipeIsRefusedNamingIt) {
+  SceneSettings s = read_scene_settings(casefile::CaseFile::parse(kSmallCase, "small.toml"));
+  Packing packing;
+  const double y = s.pipe_centre[0], z = s.pipe_centre[1];
+  const double x = 0.5 * (s.box.lower[0] + s.box.upper[0]);
+  packing.add({x, y + 0.5 * s.pipe_radius, z}, 0.002);   // centre inside the pipe
+  packing.add({x, y, z + s.pipe_radius + 0.01}, 0.002);  // outside, touching nothing
+  CoupledSoil soil(s, packing);
+  const TriangleSurface cylinder = make_cylinder_surface("c", s.pipe_region().start, Vec3::UnitX(),
+                                                         s.pipe_region().length, s.pipe_radius, 16, 6, 0);
+  std::vector<std::int64_t> triangles;
+  for (const auto& t : cylinder.triangles()) triangles.insert(triangles.end(), t.begin(), t.end());
+  std::vector<double> xyz;
+  for (const Vec3& x : cylinder.positions()) xyz.insert(xyz.end(), {x.x(), x.y(), x.z()});
+  try {
+    soil.attach_interface(triangles, xyz);
+    FAIL() << "a grain inside the pipe was accepted";
+  } catch (const std::invalid_argument& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("centre inside the pipe"), std::string::npos) << message;
+    EXPECT_NE(message.find("grain 0 at ("), std::string::npos) << message;
+  }
+}
+
 TEST(SceneRigidPipe, CoupledSoilReturnsTheInterfaceForcesByVertex) {
   SceneSettings s = read_scene_settings(casefile::CaseFile::parse(kSmallCase, "small.toml"));
   // Spheres resting around a pipe region (no rigid pipe: the interface stands in).
@@ -168,10 +195,16 @@ TEST(SceneRigidPipe, CoupledSoilReturnsTheInterfaceForcesByVertex) {
   cloud.pipe = s.pipe_region();
   cloud.porosity = 0.6;
   Packing packing = make_cloud(ParticleSizeDistribution(s.psd), cloud);
-  // Push every sphere onto the pipe axis side a little: some touch the interface.
+  // The interface a little outside the stand-in's radius, so that some
+  // spheres touch it, but inside every sphere's centre (a centre inside the
+  // pipe is refused).
   CoupledSoil soil(s, packing);
+  double nearest = INFINITY;
+  for (const auto& p : packing.positions)
+    nearest = std::min(nearest, std::hypot(p[1] - s.pipe_centre[0], p[2] - s.pipe_centre[1]));
+  const double interface_radius = std::min(s.pipe_radius + 0.004, 0.99 * nearest);
   const TriangleSurface cylinder = make_cylinder_surface("c", s.pipe_region().start, Vec3::UnitX(),
-                                                         s.pipe_region().length, s.pipe_radius + 0.004, 16, 6, 0);
+                                                         s.pipe_region().length, interface_radius, 16, 6, 0);
   std::vector<std::int64_t> triangles;
   for (const auto& t : cylinder.triangles()) triangles.insert(triangles.end(), t.begin(), t.end());
   std::vector<double> xyz;

@@ -32,7 +32,8 @@ class CoupledSoil {
   void set_timestep(double dt) { model_.simulation->set_timestep(dt); }
 
   /// Adds the interface surface: `triangles` holds 3T vertex indices,
-  /// `coordinates` 3V initial vertex positions (m).
+  /// `coordinates` 3V initial vertex positions (m). A grain whose centre is
+  /// inside the pipe the surface wraps is refused, naming it and where.
   void attach_interface(const std::vector<std::int64_t>& triangles,
                         const std::vector<double>& coordinates);
 
@@ -50,6 +51,8 @@ class CoupledSoil {
   TriangleSurface& interface() { return *interface_; }
 
  private:
+  void refuse_grains_inside(const std::vector<double>& coordinates) const;
+
   SceneModel model_;
   TriangleSurface* interface_ = nullptr;
   std::vector<double> forces_;
