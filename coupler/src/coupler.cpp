@@ -81,6 +81,7 @@ struct Coupler::Run {
   double pull_force = 0.0;
   std::size_t ignored_messages = 0;
   std::vector<double> previous_dem_forces;  // f_{n-1}, for lag_compensation
+  std::vector<double> extrapolated_forces;  // f_n + L (f_n - f_{n-1}), for lag_compensation
   std::vector<double> node_prediction;      // x_n + dt v_n, for lag_compensation (pipelined)
   std::vector<std::string> refusals;
   Clock::time_point begin = Clock::now();
@@ -142,8 +143,7 @@ struct Coupler::Run {
   /// applies from this step on; for the DEM, from the next step on, since it
   /// prepares step n + 1's grain forces before positions(n + 1) arrive.
   void send_data(Peer& peer, std::uint64_t step, const protocol::OutMessage& message) {
-    const std::uint64_t ahead = peer.role == Role::dem ? 1 : 0;
-    if (peer.dt_change_pending && step + ahead >= pending_change.effective_step) {
+    if (peer.dt_change_pending && step + protocol::dt_change_lead(peer.role) >= pending_change.effective_step) {
       protocol::DtChange change = pending_change;
       change.subcycles = peer.role == Role::fe ? fe_subcycles : 1;
       send(peer, protocol::make_dt_change(change, timeline->time_of(change.effective_step)));
@@ -317,13 +317,13 @@ struct Coupler::Run {
     if (fe_step >= n_steps) return;
     if (config.coupling.lag_compensation && force_lag() > 0) {
       // f(t_{n+L}) ~ f_n + L (f_n - f_{n-1}): linear extrapolation over the lag.
-      std::vector<double> extrapolated(forces.size());
       const double lag = force_lag();
       const bool first = previous_dem_forces.size() != forces.size();
+      extrapolated_forces.resize(forces.size());
       for (std::size_t k = 0; k < forces.size(); ++k)
-        extrapolated[k] = first ? forces[k] : forces[k] + lag * (forces[k] - previous_dem_forces[k]);
+        extrapolated_forces[k] = first ? forces[k] : forces[k] + lag * (forces[k] - previous_dem_forces[k]);
       previous_dem_forces.assign(forces.data(), forces.data() + forces.size());
-      return send_fe_forces(fe_step, extrapolated.data());
+      return send_fe_forces(fe_step, extrapolated_forces.data());
     }
     send_fe_forces(fe_step, forces.data());
   }
@@ -354,7 +354,8 @@ struct Coupler::Run {
     // The first step nobody has begun: the FE has not been sent its forces,
     // the DEM not the positions of the step before (it prepares a step's
     // grain forces as soon as it has sent the forces of the previous one).
-    const std::uint64_t m = std::max(dem_positions_sent + 1, fe_forces_sent);
+    const std::uint64_t m = std::max(dem_positions_sent + protocol::dt_change_lead(Role::dem),
+                                     fe_forces_sent + protocol::dt_change_lead(Role::fe));
     if (m >= n_steps) return;
     const double new_dt = lowers ? step.dt : timeline->current_dt();
     timeline->change_dt(m, new_dt);

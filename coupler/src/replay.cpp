@@ -147,8 +147,7 @@ struct Replayer::Impl {
       if (n >= n_records) fail("the trace ends at step " + std::to_string(n_records) + " of " + std::to_string(n_steps));
       // As the coupler does: the DEM is told a step early (it prepares a
       // step's grain forces before that step's positions arrive).
-      const std::uint64_t ahead = role == Role::dem ? 1 : 0;
-      if (next_change < changes.size() && changes[next_change].effective_step <= n + ahead) {
+      if (next_change < changes.size() && changes[next_change].effective_step <= n + protocol::dt_change_lead(role)) {
         const TraceDtChange& c = changes[next_change++];
         send(protocol::make_dt_change({c.dt, c.effective_step, c.n_steps, role == Role::fe ? c.fe_subcycles : 1}, 0.0));
       }

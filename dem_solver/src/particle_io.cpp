@@ -61,7 +61,12 @@ namespace {
 // The first pair of spheres (i < j) overlapping by more than
 // kMaxImportedOverlap of the smaller radius, by a cell grid of the largest
 // diameter (each pair is seen from the cell of its lower-indexed sphere).
-std::optional<std::array<std::size_t, 2>> deep_overlap(const Packing& packing) {
+struct DeepOverlap {
+  std::size_t first, second;  // sphere indices, first < second
+  double overlap;             // m
+};
+
+std::optional<DeepOverlap> deep_overlap(const Packing& packing) {
   const std::size_t n = packing.size();
   if (n < 2) return std::nullopt;
   const double cell = 2.0 * *std::max_element(packing.radii.begin(), packing.radii.end());
@@ -74,7 +79,7 @@ std::optional<std::array<std::size_t, 2>> deep_overlap(const Packing& packing) {
     for (int c = 0; c < 3; ++c) index[i][c] = static_cast<std::int64_t>(std::floor(packing.positions[i][c] / cell));
     cells[key(index[i][0], index[i][1], index[i][2])].push_back(i);
   }
-  std::optional<std::array<std::size_t, 2>> found;
+  std::optional<DeepOverlap> found;
   for (std::size_t i = 0; i < n; ++i)
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
@@ -87,7 +92,9 @@ std::optional<std::array<std::size_t, 2>> deep_overlap(const Packing& packing) {
             for (int c = 0; c < 3; ++c) d2 += std::pow(packing.positions[i][c] - packing.positions[j][c], 2);
             const double smaller = std::min(packing.radii[i], packing.radii[j]);
             const double overlap = packing.radii[i] + packing.radii[j] - std::sqrt(d2);
-            if (overlap > kMaxImportedOverlap * smaller && (!found || std::array{i, j} < *found)) found = {{i, j}};
+            if (overlap > kMaxImportedOverlap * smaller &&
+                (!found || std::array{i, j} < std::array{found->first, found->second}))
+              found = DeepOverlap{i, j, overlap};
           }
         }
   return found;
@@ -129,16 +136,14 @@ Packing read_packing_text(const std::filesystem::path& path) {
     line_of.push_back(line_number);
   }
   if (packing.size() == 0) throw PackingFileError(path.string() + ": no spheres in packing file");
-  if (const auto pair = deep_overlap(packing)) {
-    const auto [i, j] = *pair;
-    double d2 = 0.0;
-    for (int c = 0; c < 3; ++c) d2 += std::pow(packing.positions[i][c] - packing.positions[j][c], 2);
-    const double overlap = packing.radii[i] + packing.radii[j] - std::sqrt(d2);
+  if (const auto deep = deep_overlap(packing)) {
+    const auto [i, j, overlap] = *deep;
+    const bool same_centre = packing.positions[i] == packing.positions[j];
     std::ostringstream message;
     message << path.string() << ":" << line_of[j] << ": the sphere there overlaps the sphere of line " << line_of[i]
             << " by " << overlap << " m, " << 100.0 * overlap / std::min(packing.radii[i], packing.radii[j])
             << " % of the smaller radius (at most " << 100.0 * kMaxImportedOverlap
-            << " % is a contact; more is one grain counted twice" << (d2 == 0.0 ? ", here at the same centre" : "")
+            << " % is a contact; more is one grain counted twice" << (same_centre ? ", here at the same centre" : "")
             << ")";
     throw PackingFileError(message.str());
   }

@@ -71,6 +71,12 @@ struct DtChange {
   std::uint32_t subcycles = 1;
 };
 
+/// Steps ahead of its effective step that a timestep change must reach a
+/// solver: the DEM prepares step m's grain forces as soon as it has sent the
+/// forces of m - 1, so it is told with the positions of m - 1; the FE with
+/// its forces of m. The coupler and the replay both send by this.
+constexpr std::uint64_t dt_change_lead(Role role) { return role == Role::dem ? 1 : 0; }
+
 struct PositionsView {
   ArrayView<double> positions;   ///< 3K, m
   ArrayView<double> velocities;  ///< 3K, m/s
