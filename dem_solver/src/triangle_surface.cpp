@@ -140,23 +140,30 @@ bool TriangleSurface::grid_cell_of(const Vec3& x, std::size_t& cell) const {
 void TriangleSurface::refresh_candidates(const ParticleStore& particles, double skin) {
   double largest_radius = 0.0;
   for (double r : particles.radius) largest_radius = std::max(largest_radius, r);
-  Vec3 lower = Vec3::Constant(INFINITY);
-  Vec3 upper = Vec3::Constant(-INFINITY);
-  for (const Vec3& x : positions_) {
-    lower = lower.cwiseMin(x);
-    upper = upper.cwiseMax(x);
-  }
-  // A particle stays a candidate until the next rebuild, which comes before
-  // any particle or vertex has moved by more than skin/2: the box grown by
-  // r_max + skin holds every centre that can touch the surface until then.
-  const double reach = largest_radius + skin;
-  lower.array() -= reach;
-  upper.array() += reach;
+  // A particle is a candidate until the next rebuild, which comes before any
+  // particle or vertex has moved by more than skin/2: with the triangles
+  // within r + skin of its centre now, it meets no other before then.
+  rebuild_grid(largest_radius + skin);
   candidates_.clear();
-  for (std::size_t i = 0; i < particles.size(); ++i) {
-    const Vec3& x = particles.position[i];
-    if ((x.array() >= lower.array()).all() && (x.array() <= upper.array()).all()) {
+  candidate_start_.assign(1, 0);
+  candidate_triangles_.clear();
+  if (!triangles_.empty()) {
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      const Vec3& x = particles.position[i];
+      std::size_t cell = 0;
+      if (!grid_cell_of(x, cell)) continue;
+      const double reach = particles.radius[i] + skin;
+      const std::size_t before = candidate_triangles_.size();
+      for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+        const std::uint32_t t = cell_triangles_[k];
+        const Triangle& tri = triangles_[t];
+        const ClosestPointOnTriangle q = closest_point_on_triangle(x, positions_[tri[0]], positions_[tri[1]],
+                                                                   positions_[tri[2]]);
+        if ((x - q.point).squaredNorm() < reach * reach) candidate_triangles_.push_back(t);
+      }
+      if (candidate_triangles_.size() == before) continue;
       candidates_.push_back(static_cast<std::uint32_t>(i));
+      candidate_start_.push_back(static_cast<std::uint32_t>(candidate_triangles_.size()));
     }
   }
   positions_at_rebuild_ = positions_;
@@ -221,6 +228,7 @@ void TriangleSurface::advance(const ParticleStore& /*particles*/, const StepCont
 
 std::size_t TriangleSurface::memory_bytes() const {
   return candidates_.capacity() * sizeof(std::uint32_t) + closest_.capacity() * sizeof(Candidate) +
+         (candidate_start_.capacity() + candidate_triangles_.capacity()) * sizeof(std::uint32_t) +
          contacts_.capacity() * sizeof(SurfaceContact) +
          2 * history_.entries().capacity() * sizeof(history_.entries().front()) +
          cell_triangles_.capacity() * sizeof(std::uint32_t) +
@@ -235,13 +243,12 @@ void TriangleSurface::find_closest(const ParticleStore& particles, double dt) {
   for (std::size_t c = 0; c < n; ++c) {
     const std::size_t i = candidates_[c];
     Candidate best;
-    std::size_t cell = 0;
     const Vec3& centre = particles.position[i];
-    if (grid_cell_of(centre, cell)) {
+    {
       const double r = particles.radius[i];
       double best_distance2 = r * r;
-      for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
-        const std::uint32_t t = cell_triangles_[k];
+      for (std::uint32_t k = candidate_start_[c]; k < candidate_start_[c + 1]; ++k) {
+        const std::uint32_t t = candidate_triangles_[k];
         const Triangle& tri = triangles_[t];
         const Vec3& a = positions_[tri[0]];
         const Vec3& b = positions_[tri[1]];
@@ -340,9 +347,6 @@ void TriangleSurface::interact(ParticleStore& particles, const MaterialTable& ma
     contact_couples_.clear();
     return;
   }
-  double largest_radius = 0.0;
-  for (std::uint32_t i : candidates_) largest_radius = std::max(largest_radius, particles.radius[i]);
-  rebuild_grid(largest_radius);
   find_closest(particles, dt);
   collect_contacts(particles, step);
   if (energy != nullptr) release_separated(particles, materials, dt, *energy);

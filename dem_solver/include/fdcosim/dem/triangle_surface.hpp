@@ -193,11 +193,20 @@ class TriangleSurface : public Boundary {
   bool advance_with_velocities_ = false;
   std::optional<VerticalFreedom> vertical_;
   double vertical_offset_ = 0.0, vertical_velocity_ = 0.0, net_vertical_force_ = 0.0;
+  // A Verlet list of the surface: at each neighbour-list rebuild, the
+  // particles within r + skin of a triangle and, for each (compressed rows,
+  // ascending), those triangles. Until the next rebuild neither a particle
+  // nor a vertex moves by more than skin/2 (Simulation::rebuild_due), so no
+  // other triangle can come within r of the particle: a step tests only
+  // these, the same contacts as testing them all.
   std::vector<std::uint32_t> candidates_;  // slots, ascending
+  std::vector<std::uint32_t> candidate_start_{0};
+  std::vector<std::uint32_t> candidate_triangles_;
 
   // Uniform grid over the surface's bounding box grown by the largest
-  // particle radius; each cell lists the triangles whose grown bounding boxes
-  // overlap it (compressed rows). Rebuilt every step since the vertices move.
+  // particle radius and the skin; each cell lists the triangles whose grown
+  // bounding boxes overlap it (compressed rows). Built at each rebuild, to
+  // find the candidates' triangles.
   Vec3 grid_origin_ = Vec3::Zero();
   double cell_size_ = 1.0;
   std::array<std::size_t, 3> grid_dims_{0, 0, 0};
