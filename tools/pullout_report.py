@@ -23,6 +23,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import paper_reference as paper  # noqa: E402
+import shear_band  # noqa: E402
 import soil_stress  # noqa: E402
 
 import matplotlib  # noqa: E402
@@ -533,6 +534,20 @@ def write_soil_figures(results, run, plots, series):
         lines += ["Mean normal force of the contacts within 2 d50 of the pipe over its front quarter: %.1f N "
                   "before the pull, %.1f N at %s." % (forces["pull_start"], forces["at_snapshot"],
                                                        snapshot_title(at_14)), ""]
+    band = shear_band.shear_band(start, at_14, u, pipe) if start is not None else None
+    if band is not None:
+        shear_band.plot_shear_band(band, os.path.join(plots, "shear_band.png"))
+        summary["shear_band"] = band
+        lines += ["Shear band (`tools/shear_band.py`): the grains' axial displacement since the pull start over "
+                  "the pipe's own at their x, against their distance from the pipe surface, over the %.2f m of pipe "
+                  "that moved at least a third of the leading end. The soil follows 10 %% of the pipe's motion %s "
+                  "from its surface (d50 = %.1f mm): the zone a zoned packing's fine shell must cover "
+                  "(`[dem.shell] thickness`)." % (
+                      band["pipe_length_counted_m"],
+                      "%.0f mm (%.1f d50)" % (band["thickness_m"] * 1e3, band["thickness_m"] / band["d50_m"])
+                      if band["thickness_m"] is not None else "beyond the profile",
+                      band["d50_m"] * 1e3), "",
+                  "![shear band](plots/shear_band.png)", ""]
     stress_lines, stresses = slab_stress_summary(start, at_14, series, pipe, plots)
     lines += stress_lines
     if stresses:

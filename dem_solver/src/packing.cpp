@@ -48,6 +48,16 @@ class InsertionGrid {
   std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells_;
 };
 
+// The solid fraction, at a distance `depth` from a plane, of spheres of
+// radius a centred on its other side (as a fraction of their own solid
+// fraction): the part of a sphere of radius a about the point that lies
+// beyond the plane, a cap, (a − h)² (2a + h) / 4a³ for h < a.
+double cap_fraction(double depth, double a) {
+  if (depth >= a || a <= 0.0) return 0.0;
+  const double h = std::max(depth, 0.0);
+  return (a - h) * (a - h) * (2.0 * a + h) / (4.0 * a * a * a);
+}
+
 }  // namespace
 
 bool CylinderRegion::overlaps(const Vec3& x, double r) const {
@@ -86,13 +96,70 @@ double solid_volume(const ParticleStore& particles) {
   return sum;
 }
 
-Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSettings& settings) {
+bool in_shell(const ShellZone& shell, double pipe_radius, double dy, double dz) {
+  const double outer = pipe_radius + shell.thickness;
+  const double stretched = dz / shell.vertical_stretch;
+  return dy * dy + stretched * stretched < outer * outer && dy * dy + dz * dz >= pipe_radius * pipe_radius;
+}
+
+double shell_volume(const ShellZone& shell, const CylinderRegion& pipe, const Box& box) {
+  CylinderRegion outer = pipe;
+  outer.radius = pipe.radius + shell.thickness;
+  return outer.volume_in(box) - pipe.volume_in(box);
+}
+
+Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSettings& settings,
+                   std::size_t* shell_grains) {
   if (!(settings.box.volume() > 0.0)) throw std::invalid_argument("cloud: the box has no volume");
   if (!(settings.porosity > 0.0 && settings.porosity < 1.0)) {
     throw std::invalid_argument("cloud: porosity must be in (0, 1)");
   }
-  const double solid = (1.0 - settings.porosity) * container_volume(settings.box, settings.pipe);
-  const std::vector<double> diameters = distribution.sample_diameters(solid, settings.seed);
+  if (settings.shell && (!settings.pipe || std::abs(settings.pipe->axis.x()) < 1.0 - 1e-12)) {
+    throw std::invalid_argument("cloud: a shell needs a pipe along x");
+  }
+  const double pores = container_volume(settings.box, settings.pipe);
+  const double shell_part = settings.shell ? shell_volume(*settings.shell, *settings.pipe, settings.box) : 0.0;
+  const double solid = (1.0 - settings.porosity) * pores;
+  // Each zone holds the solid of its own volume: the bulk grading outside
+  // the shell, the shell's inside it; both lists run largest first, and the
+  // merged one is placed largest first (random sequential insertion finds
+  // room for the small ones between the large).
+  struct Grain {
+    double diameter;
+    bool shell;
+  };
+  // Σ r⁴ / Σ r³: the radius of a grading as its solid sees it.
+  const auto volume_weighted_radius = [](const std::vector<Grain>& list) {
+    double r4 = 0.0, r3 = 0.0;
+    for (const Grain& g : list) {
+      const double r = 0.5 * g.diameter;
+      r3 += r * r * r;
+      r4 += r * r * r * r;
+    }
+    return r3 > 0.0 ? r4 / r3 : 0.0;
+  };
+  std::vector<Grain> grains;
+  for (double d : distribution.sample_diameters((1.0 - settings.porosity) * (pores - shell_part), settings.seed))
+    grains.push_back({d, false});
+  // The boundary, blended over a coarse radius a: the coarse grains centred
+  // outside it reach into the shell, so that their solid fraction at a
+  // distance h inside is φ cap_fraction(h, a), and just outside it they
+  // leave as much unfilled (the caps of the centres that would lie inside).
+  // The fine grains fill what the coarse leave: a fine centre at h inside is
+  // kept with probability 1 − cap_fraction(h, a), one at h outside (up to a)
+  // with cap_fraction(h, a). The two profiles are mirror images about the
+  // boundary, so the shell's budget stays that of its own volume, and the
+  // bed has no denser or looser layer along the boundary (a sharp boundary
+  // by centre leaves one about 0.035 denser inside it and looser outside).
+  double blend_radius = 0.0;
+  if (settings.shell) {
+    blend_radius = volume_weighted_radius(grains);
+    const ParticleSizeDistribution fine(settings.shell->psd);
+    for (double d : fine.sample_diameters((1.0 - settings.porosity) * shell_part, settings.seed + 1))
+      grains.push_back({d, true});
+    std::stable_sort(grains.begin(), grains.end(),
+                     [](const Grain& a, const Grain& b) { return a.diameter > b.diameter; });
+  }
   Box box = settings.box;
   if (settings.loose_porosity > settings.porosity) {
     if (settings.loose_porosity >= 1.0) throw std::invalid_argument("cloud: loose porosity must be < 1");
@@ -101,38 +168,65 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
     box.upper[2] += extra / footprint;
   }
   const double scale = settings.radius_scale;
-  const double largest = 0.5 * diameters.front() * scale;  // sorted largest first
+  const double largest = 0.5 * grains.front().diameter * scale;
   InsertionGrid grid(box, 2.0 * largest);
   std::mt19937_64 random(settings.seed ^ 0x9e3779b97f4a7c15ull);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
+  // Where a shell grain's centre is drawn: the shell's bounding box (the
+  // stretched ellipse around the axis), clipped to the box.
+  Box shell_bounds = box;
+  if (settings.shell) {
+    const CylinderRegion& pipe = *settings.pipe;
+    const double outer = pipe.radius + settings.shell->thickness + blend_radius;
+    shell_bounds.lower[1] = std::max(box.lower[1], pipe.start.y() - outer);
+    shell_bounds.upper[1] = std::min(box.upper[1], pipe.start.y() + outer);
+    shell_bounds.lower[2] = std::max(box.lower[2], pipe.start.z() - outer * settings.shell->vertical_stretch);
+    shell_bounds.upper[2] = std::min(box.upper[2], pipe.start.z() + outer * settings.shell->vertical_stretch);
+  }
+  if (shell_grains != nullptr)
+    *shell_grains = std::size_t(std::count_if(grains.begin(), grains.end(), [](const Grain& g) { return g.shell; }));
   Packing cloud;
   cloud.box = box;
-  cloud.positions.reserve(diameters.size());
-  cloud.radii.reserve(diameters.size());
-  for (double d : diameters) {
-    const double r = 0.5 * d * scale;
+  cloud.positions.reserve(grains.size());
+  cloud.radii.reserve(grains.size());
+  for (const Grain& grain : grains) {
+    const double r = 0.5 * grain.diameter * scale;
+    const Box& region = grain.shell ? shell_bounds : box;
     bool placed = false;
     for (int attempt = 0; attempt < settings.max_attempts && !placed; ++attempt) {
       Vec3 x;
       for (int k = 0; k < 3; ++k) {
-        const double span = box.upper[k] - box.lower[k] - 2.0 * r;
+        const double span = region.upper[k] - region.lower[k] - 2.0 * r;
         if (span <= 0.0) throw std::invalid_argument("cloud: a particle is larger than the box");
-        x[k] = box.lower[k] + r + span * unit(random);
+        x[k] = region.lower[k] + r + span * unit(random);
       }
       if (settings.pipe && settings.pipe->overlaps(x, r)) continue;
+      if (settings.shell) {
+        const double dy = x.y() - settings.pipe->start.y(), dz = x.z() - settings.pipe->start.z();
+        // signed distance from the boundary, > 0 outside (in the cloud's stretched frame)
+        const double beyond = std::hypot(dy, dz / settings.shell->vertical_stretch) - settings.pipe->radius -
+                              settings.shell->thickness;
+        if (!grain.shell && beyond < 0.0) continue;
+        if (grain.shell) {
+          if (beyond >= blend_radius) continue;
+          const double keep = beyond < 0.0 ? 1.0 - cap_fraction(-beyond, blend_radius)
+                                           : cap_fraction(beyond, blend_radius);
+          if (unit(random) >= keep) continue;
+        }
+      }
       const bool blocked = grid.any_near(x, [&](std::size_t j) {
         const double reach = r + scale * cloud.radii[j];
         return (to_vec(cloud.positions[j]) - x).squaredNorm() < reach * reach;
       });
       if (blocked) continue;
       grid.insert(cloud.size(), x);
-      cloud.add({x[0], x[1], x[2]}, 0.5 * d);
+      cloud.add({x[0], x[1], x[2]}, 0.5 * grain.diameter);
       placed = true;
     }
     if (!placed) {
       throw std::runtime_error("cloud: no room for sphere " + std::to_string(cloud.size() + 1) +
-                               " of " + std::to_string(diameters.size()) + " after " +
-                               std::to_string(settings.max_attempts) +
+                               " of " + std::to_string(grains.size()) + (grain.shell ? " (in the shell)" : "") +
+                               " after " + std::to_string(settings.max_attempts) +
                                " tries; lower radius_scale or enlarge the box");
     }
   }

@@ -2,9 +2,11 @@
 
 #include "fdcosim/dem/output.hpp"
 #include "fdcosim/dem/particle_io.hpp"
+#include "fdcosim/dem/radial_profile.hpp"
 #include "fdcosim/dem/state_io.hpp"
 #include "fdcosim/dem/triaxial_case.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -20,6 +22,9 @@ namespace {
 
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
 constexpr double kPipeMargin = 0.05;  // m of pipe beyond each end of the box
+// m: the default thickness of a shell of fine grains around the pipe, the
+// width of the shear band of the paper-resolution pull-out (docs/validation.md).
+constexpr double kDefaultShellThickness = 0.05;
 
 WallStiffness read_stiffness(const cf::Section& section, const char* doc) {
   const std::string form =
@@ -54,6 +59,39 @@ void read_packing_section(const cf::CaseFile& file, const cf::Section& p, SceneS
   g.target_porosity = s.porosity;
   if (s.loose_porosity <= s.porosity) p.fail("loose_porosity", "must be larger than porosity");
   p.finish();
+}
+
+// The paper-resolution grading (cases/pullout_mdpe: Fraser River sand x 50,
+// d50 = 15 mm, the fine tail from 10.5 mm): the default grains of a shell.
+const std::vector<ParticleSizeDistribution::Row> kShellPsd{
+    {0.0105, 0.0}, {0.0150, 50.0}, {0.0170, 65.0}, {0.0200, 85.0}, {0.0250, 100.0}};
+
+// [dem.shell]: a zoned packing. Read after [dem.pipe] and [dem.packing],
+// whose settings it depends on.
+void read_shell_section(const cf::Section& section, SceneSettings& s) {
+  ShellZone shell;
+  shell.thickness = section.number(
+      "thickness", kDefaultShellThickness, cf::positive(),
+      "radial thickness of the zone of finer grains around the pipe, from its outer surface, m");
+  shell.psd = read_psd(section, kShellPsd,
+                       "sieve curve of the shell's grains, rows [diameter m, percent passing] (default: the "
+                       "paper-resolution grading, d50 = 15 mm)");
+  if (!s.has_pipe) section.fail("thickness", "a shell surrounds the pipe, and [dem.pipe] enabled = false");
+  if (!s.packing_file.empty()) {
+    section.fail("thickness", "a shell is made with the packing, and [dem.packing] file = " +
+                                  s.packing_file.string() + " imports one");
+  }
+  const double outer = s.pipe_radius + shell.thickness;
+  const double room = std::min({s.pipe_centre[0] - s.box.lower[1], s.box.upper[1] - s.pipe_centre[0],
+                                s.pipe_centre[1] - s.box.lower[2], s.box.upper[2] - s.pipe_centre[1]});
+  if (outer >= room) {
+    std::ostringstream message;
+    message << shell.thickness << " m reaches a wall of the box: the pipe's axis is " << room
+            << " m from the nearest, so the thickness must be below " << room - s.pipe_radius << " m";
+    section.fail("thickness", message.str());
+  }
+  section.finish();
+  s.shell = shell;
 }
 
 void write_stage(std::ostream& out, const StageReport& r) {
@@ -296,6 +334,7 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
   }
   if (const auto packing = dem.optional_section("packing")) read_packing_section(file, *packing, s);
   s.generation.target_porosity = s.porosity;
+  if (const auto shell = dem.optional_section("shell")) read_shell_section(*shell, s);
   if (const auto pull = dem.optional_section("pull")) {
     s.pull_speed = pull->number("speed", s.pull_speed, cf::positive(), "pull speed along x, m/s");
     s.pull_displacement = pull->number("displacement", s.pull_displacement, cf::positive(),
@@ -402,6 +441,34 @@ Packing packing_of(const SceneModel& model) {
   return packing;
 }
 
+namespace {
+
+// radial_profile.csv of a packing around a pipe: porosity, grain size and
+// stresses in 10 mm rings from the pipe's surface to the nearest wall, so
+// that a zoned packing's boundary can be inspected (radial_profile.hpp).
+void write_radial_profile(const SceneModel& model, const SceneSettings& s, const SceneSettings& grown,
+                          const TriangleSurface& pipe, const std::filesystem::path& out) {
+  const double axis_y = grown.pipe_centre[0];
+  const double axis_z = grown.pipe_centre[1] + pipe.vertical_offset();
+  const Box& box = model.box->box();
+  const double room = std::min({axis_y - box.lower[1], box.upper[1] - axis_y, axis_z - box.lower[2],
+                                box.upper[2] - axis_z});
+  if (room <= s.pipe_radius + 0.01) return;
+  const auto bins = radial_profile(*model.simulation, axis_y, axis_z, s.pipe_radius, room, 0.01, box.lower[0],
+                                   box.upper[0]);
+  std::ofstream csv(out / "radial_profile.csv");
+  csv << "# rings about the pipe axis, from its surface to the nearest wall: r in m from the axis, "
+         "stresses in Pa (compression positive)\n";
+  csv << "r_inner,r_outer,porosity,grains,mean_diameter,sigma_rr,sigma_tt,sigma_zz,mean_stress,contacts\n";
+  for (const RadialBin& b : bins) {
+    csv << b.inner << ',' << b.outer << ',' << b.porosity << ',' << b.grains << ',' << b.mean_diameter << ','
+        << b.radial_stress << ',' << b.hoop_stress << ',' << b.vertical_stress << ',' << b.mean_stress << ','
+        << b.contacts << '\n';
+  }
+}
+
+}  // namespace
+
 SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem::path& out,
                                   const std::function<void(const std::string&)>& log) {
   std::filesystem::create_directories(out);
@@ -424,7 +491,19 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
   cloud.porosity = s.porosity;
   cloud.loose_porosity = s.loose_porosity;
   cloud.seed = s.seed;
-  const Packing final_packing = make_cloud(ParticleSizeDistribution(s.psd), cloud);
+  if (s.shell) {
+    cloud.shell = *s.shell;
+    // The raised cloud box compacts to the packed one (packing.hpp ShellZone).
+    if (s.loose_porosity > s.porosity) {
+      const double pores = container_volume(s.box, s.pipe_region());
+      const double footprint = (s.box.upper[0] - s.box.lower[0]) * (s.box.upper[1] - s.box.lower[1]);
+      const double height = s.box.upper[2] - s.box.lower[2];
+      cloud.shell->vertical_stretch =
+          1.0 + pores / footprint * ((1.0 - s.porosity) / (1.0 - s.loose_porosity) - 1.0) / height;
+    }
+  }
+  std::size_t shell_grains = 0;
+  const Packing final_packing = make_cloud(ParticleSizeDistribution(s.psd), cloud, &shell_grains);
   Packing scaled = final_packing;
   for (double& r : scaled.radii) r *= cloud.radius_scale;
   SceneModel model = make_scene_model(grown, scaled, true, final_packing.box);
@@ -433,6 +512,11 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
        << ParticleSizeDistribution(s.psd).diameter_at_fraction(0.5) * 1e3 << " mm) in a box "
        << s.box.upper[0] << " x " << s.box.upper[1] << " x " << final_packing.box->upper[2]
        << " m (raised from " << s.box.upper[2] << "), dt " << model.simulation->timestep() << " s";
+  if (s.shell) {
+    line << "; " << shell_grains << " of them in a shell " << s.shell->thickness * 1e3
+         << " mm thick around the pipe (d50 "
+         << ParticleSizeDistribution(s.shell->psd).diameter_at_fraction(0.5) * 1e3 << " mm)";
+  }
   log(line.str());
   std::ofstream stages(out / "stages.csv");
   stages << "stage,step,time,porosity,mean_stress,vertical_stress,top_stress,bottom_stress,unbalanced,"
@@ -459,6 +543,7 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
          << " m, grains and walls raised by " << raise * 1e3 << " mm";
     log(line.str());
   }
+  if (const TriangleSurface* pipe = model.box->pipe()) write_radial_profile(model, s, grown, *pipe, out);
   save_packing(result, out / "packing.h5");
   write_packing_csv(result, out / "packing.csv");
   save_state(*model.simulation, out / "state.h5");

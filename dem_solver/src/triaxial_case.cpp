@@ -23,19 +23,25 @@ SoilMicroParameters read_soil_section(const cf::Section& soil,
                                       "rolling resistance coefficient beta_r of eq. 8 (Table 2: 0.15; 0: none)");
   m.rolling_limit = soil.number("rolling_limit", m.rolling_limit, cf::non_negative(),
                                 "eta_r of eq. 7, limit of the rolling moment (Table 2: 1)");
+  psd = read_psd(soil, fraser_river_sand_scaled_psd(), "sieve curve, rows [diameter m, percent passing] (Figure 2, scaled)");
+  soil.finish();
+  return m;
+}
+
+std::vector<ParticleSizeDistribution::Row> read_psd(const cf::Section& section,
+                                                    const std::vector<ParticleSizeDistribution::Row>& fallback,
+                                                    const char* doc) {
   std::vector<std::vector<double>> default_rows;
-  for (const auto& row : fraser_river_sand_scaled_psd()) default_rows.push_back({row.diameter, row.percent_passing});
-  const auto rows = soil.table("psd", default_rows, 2,
-                               "sieve curve, rows [diameter m, percent passing] (Figure 2, scaled)");
-  psd.clear();
+  for (const auto& row : fallback) default_rows.push_back({row.diameter, row.percent_passing});
+  const auto rows = section.table("psd", default_rows, 2, doc);
+  std::vector<ParticleSizeDistribution::Row> psd;
   for (const auto& row : rows) psd.push_back({row[0], row[1]});
   try {
     ParticleSizeDistribution check(psd);
   } catch (const std::invalid_argument& error) {
-    soil.fail("psd", error.what());
+    section.fail("psd", error.what());
   }
-  soil.finish();
-  return m;
+  return psd;
 }
 
 namespace {

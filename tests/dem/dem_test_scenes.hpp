@@ -5,6 +5,7 @@
 #include <fdcosim/dem/material.hpp>
 #include <fdcosim/dem/particles.hpp>
 #include <fdcosim/dem/planar_wall.hpp>
+#include <fdcosim/dem/scenes.hpp>
 #include <fdcosim/dem/simulation.hpp>
 
 #include <unistd.h>
@@ -28,6 +29,17 @@ inline std::filesystem::path fresh_temp_dir(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() / ("fdcosim_test_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(dir);
   return dir;
+}
+
+/// The message of the CaseError that read_scene_settings throws for a case
+/// text, or "" when the text is valid.
+inline std::string scene_settings_error(const std::string& text) {
+  try {
+    read_scene_settings(casefile::CaseFile::parse(text, "m.toml"));
+  } catch (const casefile::CaseError& error) {
+    return std::string(error.what());
+  }
+  return std::string();
 }
 
 inline std::string read_text(const std::filesystem::path& path) {

@@ -12,6 +12,7 @@
 //   saved packing is in the frame of the case's pipe axis.
 #include "fdcosim/dem/coupled.hpp"
 #include "fdcosim/dem/scenes.hpp"
+#include "dem_test_scenes.hpp"
 
 #include <gtest/gtest.h>
 
@@ -72,12 +73,7 @@ TEST(SceneRigidPipe, CaseKeysAreCheckedWhereRead) {
 // where its option gives it a meaning.
 TEST(SceneRigidPipe, KeysMadeMeaninglessByAnotherOptionAreRefused) {
   const auto message_of = [](const std::string& text) {
-    try {
-      read_scene_settings(casefile::CaseFile::parse("[dem]\nscene = \"pullout\"\n" + text, "m.toml"));
-    } catch (const casefile::CaseError& error) {
-      return std::string(error.what());
-    }
-    return std::string();
+    return testing::scene_settings_error("[dem]\nscene = \"pullout\"\n" + text);
   };
   const std::string rigid = message_of("[dem.interface]\nstiffness = \"rigid\"\nparticle_modulus = 1.5e9\n");
   EXPECT_NE(rigid.find("dem.interface.particle_modulus = 1.5e+09"), std::string::npos) << rigid;

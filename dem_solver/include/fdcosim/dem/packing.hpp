@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 namespace fdcosim::dem {
 
@@ -28,9 +29,32 @@ struct CylinderRegion {
   double volume_in(const Box& box) const;
 };
 
+/// A zoned packing: finer grains in a shell around the pipe, where the soil
+/// shears as the pipe is pulled, and the bulk grading beyond it (where the
+/// soil only carries the surcharge). The shell reaches `thickness` from the
+/// pipe's surface; each zone holds the solid of its own volume at the target
+/// porosity, and the fine grains fill the boundary's first coarse radius on
+/// either side where the coarse leave room, so the boundary is a change of
+/// grain size, not of density.
+struct ShellZone {
+  double thickness = 0.0;  ///< m, from the pipe's outer surface
+  std::vector<ParticleSizeDistribution::Row> psd;
+  /// The cloud is placed in a box raised along z (loose_porosity), and the
+  /// bed's compaction then shortens every vertical distance by about
+  /// raised/packed height: the shell is drawn that much taller in the cloud
+  /// (an ellipse, vertical semi-axis × stretch) so that it ends round.
+  double vertical_stretch = 1.0;
+};
+
+/// Whether a centre at (y, z) relative to the pipe's axis lies within the
+/// shell's boundary (outside the pipe, inside the stretched outer boundary).
+bool in_shell(const ShellZone& shell, double pipe_radius, double dy, double dz);
+
 struct CloudSettings {
   Box box;
   std::optional<CylinderRegion> pipe;
+  /// A zoned packing (needs `pipe`, whose axis must run along x).
+  std::optional<ShellZone> shell;
   /// Porosity the final radii give in the box (less the pipe).
   double porosity = 0.41;
   /// When above `porosity`: the cloud is placed in the box raised along z
@@ -48,8 +72,17 @@ struct CloudSettings {
 };
 
 /// Spheres at their positions with their FINAL radii: none overlaps another,
-/// a wall or the pipe when shrunk by settings.radius_scale.
-Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSettings& settings);
+/// a wall or the pipe when shrunk by settings.radius_scale. With a shell, the
+/// grains of `distribution` fill the box outside it and those of the shell's
+/// grading the shell, each to the target porosity of its zone's volume, the
+/// boundary blended over a coarse grain's radius (packing.cpp); the number of
+/// the shell's grains goes to `shell_grains` if given.
+Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSettings& settings,
+                   std::size_t* shell_grains = nullptr);
+
+/// Volume of the shell in the packed box: π((R+t)² − R²) × the pipe's length
+/// inside it (the shell's cross-section must lie inside the box).
+double shell_volume(const ShellZone& shell, const CylinderRegion& pipe, const Box& box);
 
 /// Pore volume of the box: its volume less the pipe's part inside it, m³.
 double container_volume(const Box& box, const std::optional<CylinderRegion>& pipe);

@@ -18,7 +18,7 @@
 // stiffness_ratio, friction_angle, stiffness; [dem.box] size, surcharge,
 // servo_gain, servo_max_speed; [dem.pipe] radius, centre, n_around, n_along;
 // [dem.packing] file, porosity, loose_porosity, seed and the stage
-// settings; [dem.pull] speed, displacement, side_walls; [dem.output] record_interval,
+// settings; [dem.shell] thickness, psd (a zoned packing); [dem.pull] speed, displacement, side_walls; [dem.output] record_interval,
 // snapshots, snapshots_at. cases/deposition/README.md and cases/rigid_pipe/README.md list
 // every key with its default and source.
 #pragma once
@@ -70,6 +70,8 @@ struct SceneSettings {
   /// kg/m of the stand-in when it settles: the MDPE pipe, 940 kg/m³ over the
   /// 114.3 / 93.7 mm annulus.
   double pipe_mass_per_length = 3.16;
+  /// [dem.shell]: a zoned packing, finer grains around the pipe (packing.hpp).
+  std::optional<ShellZone> shell;
   std::filesystem::path packing_file;    ///< empty: generate
   double porosity = 0.41;
   double loose_porosity = 0.5;

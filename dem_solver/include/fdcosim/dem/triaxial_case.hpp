@@ -21,6 +21,12 @@ namespace fdcosim::dem {
 SoilMicroParameters read_soil_section(const casefile::Section& soil,
                                       std::vector<ParticleSizeDistribution::Row>& psd);
 
+/// Reads the key `psd` of a section (rows diameter m, percent passing),
+/// `fallback` when absent; a curve that is not a sieve curve is refused.
+std::vector<ParticleSizeDistribution::Row> read_psd(const casefile::Section& section,
+                                                    const std::vector<ParticleSizeDistribution::Row>& fallback,
+                                                    const char* doc);
+
 /// Reads [dem], [dem.soil] and [dem.triaxial]; every key is checked where it
 /// is read and any unknown key of the three is an error (CaseError).
 TriaxialSettings read_triaxial_settings(const casefile::Section& dem);
