@@ -539,11 +539,12 @@ def write_soil_figures(results, run, plots, series):
         shear_band.plot_shear_band(band, os.path.join(plots, "shear_band.png"))
         summary["shear_band"] = band
         lines += ["Shear band (`tools/shear_band.py`): the grains' axial displacement since the pull start over "
-                  "the pipe's own at their x, against their distance from the pipe surface, over the %.2f m of pipe "
-                  "that moved at least a third of the leading end. The soil follows 10 %% of the pipe's motion %s "
-                  "from its surface (d50 = %.1f mm): the zone a zoned packing's fine shell must cover "
+                  "the pipe's own at their x (both less the bed's own motion), against their distance from the "
+                  "pipe surface, over the %.2f m of pipe that moved at least a third of the leading end. The first "
+                  "ring of grains follows %.1f %% of the pipe's motion; the soil's dragged motion falls to a quarter "
+                  "of that %s from the surface (d50 = %.1f mm): the zone a zoned packing's fine shell must cover "
                   "(`[dem.shell] thickness`)." % (
-                      band["pipe_length_counted_m"],
+                      band["pipe_length_counted_m"], 100.0 * (band["surface_follow_fraction"] or 0.0),
                       "%.0f mm (%.1f d50)" % (band["thickness_m"] * 1e3, band["thickness_m"] / band["d50_m"])
                       if band["thickness_m"] is not None else "beyond the profile",
                       band["d50_m"] * 1e3), "",
@@ -588,6 +589,33 @@ def load_comparison(results):
     return {"dir": results, "label": label, "series": series,
             "peak": {"force_N": float(series["force"][i]), "displacement_m": float(series["displacement"][i]),
                      "strain": float(series["strain"][i])}}
+
+
+def expected_error_of(results):
+    """The case's [report.expected_error] (its error against a finer
+    reference, from the last study), from the case file the run wrote into
+    its results folder; None when the case records none."""
+    import tomllib
+    try:
+        with open(os.path.join(results, "case.toml"), "rb") as fh:
+            case = tomllib.load(fh)
+    except FileNotFoundError:
+        return None
+    return case.get("report", {}).get("expected_error")
+
+
+def expected_error_line(expected):
+    """The report's sentence on how far to trust the numbers above."""
+    if not expected:
+        return ("Expected error: none recorded for this case (`[report.expected_error]`, from a study against "
+                "a finer reference: README \"Studies\").")
+    spread = expected.get("seed_spread")
+    return ("Expected error against %s (`%s`%s): peak pull force %+.1f %%, leading-end strain at the peak "
+            "%+.1f %%%s. A packing's randomness alone moves a run by about as much as the reference's spread."
+            % (expected["reference"], expected["study"],
+               ", %s" % expected["measured"] if expected.get("measured") else "",
+               100.0 * expected["peak_pull_force"], 100.0 * expected["leading_end_strain_at_peak"],
+               "; the reference's own spread between packings %.1f %%" % (100.0 * spread) if spread else ""))
 
 
 def write_report(results, case_name, wall_time, compare=()):
@@ -636,6 +664,8 @@ def write_report(results, case_name, wall_time, compare=()):
     soil_lines, soil = write_soil_figures(results, run, plots, series)
     if soil:
         summary["soil"] = soil
+    expected = expected_error_of(results)
+    summary["expected_error"] = expected
     with open(os.path.join(results, "summary.json"), "w") as fh:
         json.dump(summary, fh, indent=2)
 
@@ -660,6 +690,7 @@ def write_report(results, case_name, wall_time, compare=()):
         lines.append("| front/mid strain ratio at %.0f mm | %.1f | | %.1f | |" % (
             front_mid["at_leading_displacement_m"] * 1e3,
             paper.PAPER_FRONT_STRAIN_14MM / paper.PAPER_MID_STRAIN_14MM, front_mid["ratio"]))
+    lines += ["", expected_error_line(expected)]
     lines += ["", "![force-displacement](plots/force_displacement.png)", "![strain](plots/strain.png)",
               "![force per length](plots/force_per_length.png)"]
     if pressures:

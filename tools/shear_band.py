@@ -13,8 +13,14 @@ the drag pushes towards the front wall), is divided by the pipe's axial
 displacement at the grain's x (the interface vertices of the two snapshots),
 less the same: over the part of the pipe that moved at least a third of the
 leading end's displacement, the profile is the fraction of the pipe's motion
-relative to the bed that the soil follows, 1 moving with the pipe, 0 not. The band's thickness
-is where the mean of that fraction falls to 10 %.
+relative to the bed that the soil follows, 1 moving with the pipe, 0 not.
+
+Where the interface is weaker than the soil (its friction below the soil's),
+the pipe slips past the first layer of grains, which then follows only a few
+per cent of its motion, and the soil's own displacement decays away from it.
+The band's thickness is where the profile has fallen to a quarter of its
+value at the surface (the first ring): three quarters of the soil's dragged
+motion lies within it. The distances to a half and a tenth are given too.
 """
 import argparse
 import json
@@ -23,7 +29,8 @@ import sys
 
 import numpy as np
 
-FOLLOW_FRACTION = 0.1   # the band ends where the soil follows 10 % of the pipe's motion
+BAND_FRACTION = 0.25    # the band ends where the profile falls to this fraction of the surface ring's
+DECAY_FRACTIONS = (0.5, 0.25, 0.1)
 MOVED_FRACTION = 1.0 / 3.0  # pipe sections counted: those moved >= 1/3 of the leading end
 FAR_DISTANCE_M = 0.15  # grains this far from the pipe surface give the bed's own motion...
 FAR_SLABS = 16         # ...in this many slabs along the box
@@ -43,7 +50,7 @@ def pipe_axial_displacement(start, pulled):
 
 def shear_band(start, pulled, u, pipe, bin_width=None, max_distance=None):
     """The profile {distance_m, follow_fraction, grains} and the band's
-    thickness_m (None where the profile never falls to FOLLOW_FRACTION)."""
+    thickness_m (None where the profile never falls to BAND_FRACTION of its first ring)."""
     moved = pipe_axial_displacement(start, pulled)
     if moved is None:
         return None
@@ -85,14 +92,19 @@ def shear_band(start, pulled, u, pipe, bin_width=None, max_distance=None):
         centres.append(0.5 * (lo + hi))
         means.append(float(fraction[inside].mean()))
         counts.append(int(inside.sum()))
-    thickness = None
-    for k in range(1, len(means)):
-        if means[k] < FOLLOW_FRACTION <= means[k - 1]:
-            t = (means[k - 1] - FOLLOW_FRACTION) / (means[k - 1] - means[k])
-            thickness = centres[k - 1] + t * (centres[k] - centres[k - 1])
-            break
-    return {"distance_m": centres, "follow_fraction": means, "grains": counts, "thickness_m": thickness,
-            "criterion": "soil follows %.0f %% of the pipe's axial motion" % (100 * FOLLOW_FRACTION),
+    def where_falls_to(fraction):
+        level = fraction * means[0] if means else 0.0
+        for k in range(1, len(means)):
+            if means[k] < level <= means[k - 1]:
+                t = (means[k - 1] - level) / (means[k - 1] - means[k])
+                return centres[k - 1] + t * (centres[k] - centres[k - 1])
+        return None
+
+    decay = {"%g" % f: where_falls_to(f) for f in DECAY_FRACTIONS}
+    return {"distance_m": centres, "follow_fraction": means, "grains": counts,
+            "thickness_m": where_falls_to(BAND_FRACTION), "decay_to_fraction_of_surface_m": decay,
+            "criterion": "the soil's dragged motion falls to %g of the first ring's" % BAND_FRACTION,
+            "surface_follow_fraction": means[0] if means else None,
             "pipe_length_counted_m": float(np.ptp(x_pipe[u_pipe >= MOVED_FRACTION * lead])),
             "d50_m": d50, "leading_end_displacement_m": pulled["leading_end_displacement"]}
 
@@ -103,7 +115,8 @@ def plot_shear_band(band, out, label=""):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     ax.plot(np.array(band["distance_m"]) * 1e3, band["follow_fraction"], "o-", ms=3, label=label or None)
-    ax.axhline(FOLLOW_FRACTION, color="k", lw=0.8, ls=":")
+    if band["surface_follow_fraction"]:
+        ax.axhline(BAND_FRACTION * band["surface_follow_fraction"], color="k", lw=0.8, ls=":")
     if band["thickness_m"] is not None:
         ax.axvline(band["thickness_m"] * 1e3, color="C3", lw=0.8, ls="--",
                    label="band: %.0f mm (%.1f d50)" % (band["thickness_m"] * 1e3, band["thickness_m"] / band["d50_m"]))
@@ -140,9 +153,13 @@ def main():
         print("%7.1f mm  %6.3f  (%d grains)" % (d * 1e3, f, n))
     print("band thickness (%s): %s" % (band["criterion"], "%.1f mm" % (band["thickness_m"] * 1e3)
                                        if band["thickness_m"] is not None else "not reached"))
+    for fraction, distance in band["decay_to_fraction_of_surface_m"].items():
+        print("  falls to %s of the surface ring's at %s" % (fraction, "%.1f mm" % (distance * 1e3)
+                                                              if distance is not None else "-"))
     if args.plot:
         plot_shear_band(band, args.plot)
-    print(json.dumps({k: band[k] for k in ("thickness_m", "d50_m", "pipe_length_counted_m")}))
+    print(json.dumps({k: band[k] for k in ("thickness_m", "surface_follow_fraction", "d50_m",
+                                            "pipe_length_counted_m")}))
 
 
 if __name__ == "__main__":

@@ -304,6 +304,20 @@ std::optional<std::string> read_report_script(const casefile::Section& root) {
   const std::string script =
       report->required_text("script", {"pullout", "triaxial"},
                             "the report written after the run (tools/pullout_report.py, tools/plot_triaxial.py)");
+  // What the report tells its reader about how far to trust the case: its
+  // error against a finer reference, as the last study measured it.
+  if (const auto expected = report->optional_section("expected_error")) {
+    expected->required_text("reference", {}, "the case the errors are measured against");
+    expected->required_text("study", {}, "the study file that measured them");
+    expected->text("measured", "", {}, "the commit and date of the study's runs");
+    for (const char* key : {"peak_pull_force", "leading_end_strain_at_peak"}) {
+      expected->required_number(key, casefile::between(-1.0, 1.0),
+                                "relative error of the study's mean against the reference's (0.05: 5 % above)");
+    }
+    expected->number("seed_spread", 0.0, casefile::between(0.0, 1.0),
+                     "the reference's own relative spread between packings");
+    expected->finish();
+  }
   report->finish();
   return script;
 }

@@ -60,15 +60,24 @@ void NeighbourSearch::sort_into_cells(ParticleStore& particles, const std::vecto
   }
   // Cells of side >= 2 r_max + skin, at most ~2 cells per particle (a particle
   // far away must not make the grid huge): grow the side until they fit.
-  grid_.cell_size = 2.0 * max_radius_ + skin_;
+  // A wide grading (r_max >= kWideGradingRatio r_min, a zoned packing's fine
+  // shell and coarse bulk) gets cells a third of that, up to 16 per
+  // particle: a small grain then searches only the cells within its own
+  // reach r_i + r_max + skin, not the 27 cells a coarse grain needs.
+  double min_radius = max_radius_;
+  for (std::size_t i = 0; i < n_old; ++i)
+    if (kept(i)) min_radius = std::min(min_radius, particles.radius[i]);
+  const bool wide = n_new > 0 && max_radius_ >= kWideGradingRatio * min_radius;
+  grid_.cell_size = (2.0 * max_radius_ + skin_) / (wide ? 3.0 : 1.0);
   const Vec3 extent = (upper - lower).cwiseMax(Vec3::Constant(1e-12));
-  const double max_cells = std::max<double>(2.0 * static_cast<double>(n_new), 64.0);
+  const double max_cells = std::max<double>((wide ? 16.0 : 2.0) * static_cast<double>(n_new), 64.0);
   for (;;) {
     double cells = 1.0;
     for (int a = 0; a < 3; ++a) cells *= std::floor(extent[a] / grid_.cell_size) + 1.0;
     if (cells <= max_cells) break;
     grid_.cell_size *= 1.25;
   }
+  reach_cells_ = wide ? static_cast<int>(std::ceil((2.0 * max_radius_ + skin_) / grid_.cell_size - 1e-12)) : 1;
   grid_.origin = lower;
   for (int a = 0; a < 3; ++a)
     grid_.dims[a] = static_cast<int>(std::floor(extent[a] / grid_.cell_size)) + 1;
@@ -120,22 +129,32 @@ void NeighbourSearch::collect_active_history() {
   }
 }
 
-namespace {
-// The 13 forward neighbour offsets in (slow, middle, fast) axis order.
-constexpr int kForward[13][3] = {{0, 0, 1},  {0, 1, -1}, {0, 1, 0},  {0, 1, 1},  {1, -1, -1},
-                                 {1, -1, 0}, {1, -1, 1}, {1, 0, -1}, {1, 0, 0},  {1, 0, 1},
-                                 {1, 1, -1}, {1, 1, 0},  {1, 1, 1}};
-}  // namespace
-
 void NeighbourSearch::build_rows(const ParticleStore& particles) {
   const std::size_t n = particles.size();
   const auto& pos = particles.position;
   const auto& rad = particles.radius;
   const double skin = skin_;
+  const double max_radius = max_radius_;
   const CellGrid& g = grid_;
   const int o0 = g.order[0], o1 = g.order[1], o2 = g.order[2];
-  // Visits the candidate partners j > i of slot i (own cell, then the 13
-  // forward cells); `emit(j)` for each one closer than r_i + r_j + skin.
+  // The forward offsets (the half of the cube of half-width m whose cells
+  // come later in the index) for each m: with m = 1 the 13 of the classic
+  // cell list, in (slow, middle, fast) axis order.
+  if (forward_by_reach_.size() < static_cast<std::size_t>(reach_cells_) + 1) {
+    forward_by_reach_.assign(reach_cells_ + 1, {});
+    for (int m = 1; m <= reach_cells_; ++m)
+      for (int a = 0; a <= m; ++a)
+        for (int b = -m; b <= m; ++b)
+          for (int c = -m; c <= m; ++c)
+            if (a > 0 || (a == 0 && (b > 0 || (b == 0 && c > 0)))) forward_by_reach_[m].push_back({a, b, c});
+  }
+  // Visits the candidate partners j > i of slot i (own cell, then the forward
+  // cells); `emit(j)` for each one closer than r_i + r_j + skin. Cells of
+  // 2 r_max + skin: the 13 forward cells. Smaller cells (a wide grading):
+  // the forward cells within m_i = ceil((r_i + r_max + skin) / h) of its
+  // own. A pair is found once either way, from its lower slot: the partner
+  // of a small grain lies within the small grain's reach, and a pair whose
+  // partner sits in a backward cell is that partner's forward pair.
   auto visit = [&](std::size_t i, auto&& emit) {
     const auto c = g.coordinates(pos[i]);
     const std::size_t own = g.index(c);
@@ -143,7 +162,11 @@ void NeighbourSearch::build_rows(const ParticleStore& particles) {
       const double reach = rad[i] + rad[j] + skin;
       if ((pos[j] - pos[i]).squaredNorm() < reach * reach) emit(j);
     }
-    for (const auto& off : kForward) {
+    const int m = reach_cells_ == 1 ? 1
+                                    : std::clamp(static_cast<int>(std::ceil((rad[i] + max_radius + skin) /
+                                                                            g.cell_size - 1e-12)),
+                                                 1, reach_cells_);
+    for (const auto& off : forward_by_reach_[m]) {
       std::array<int, 3> nc = c;
       nc[o0] += off[0];
       nc[o1] += off[1];
@@ -174,6 +197,7 @@ void NeighbourSearch::build_rows(const ParticleStore& particles) {
     std::sort(pairs_.partner.begin() + pairs_.row_start[i], pairs_.partner.begin() + k);
   }
 }
+
 
 // Puts each carried history at its pair in the new rows (both sorted by j).
 void NeighbourSearch::merge_history() {

@@ -23,8 +23,10 @@ namespace {
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
 constexpr double kPipeMargin = 0.05;  // m of pipe beyond each end of the box
 // m: the default thickness of a shell of fine grains around the pipe, the
-// width of the shear band of the paper-resolution pull-out (docs/validation.md).
-constexpr double kDefaultShellThickness = 0.05;
+// shear band of the paper-resolution pull-out at 14 mm of pull: the soil's
+// dragged axial motion falls to a quarter of the first ring's 42 mm from the
+// pipe (tools/shear_band.py; docs/validation.md, "Shear band").
+constexpr double kDefaultShellThickness = 0.042;
 
 WallStiffness read_stiffness(const cf::Section& section, const char* doc) {
   const std::string form =

@@ -161,8 +161,11 @@ TEST(PackingZoned, ShellMeetsTheBulkWithoutAGapOrALayer) {
   std::cout << "zones " << mean_of(shell_porosity) << " (shell), " << mean_of(bulk_porosity)
             << " (bulk); boundary ring " << across.front().porosity << "\n";
   EXPECT_NEAR(across.front().porosity, zone_porosity, 0.03);
-  for (const RadialBin& b : bins)
-    if (b.inner >= s.pipe_radius + 0.005) EXPECT_LT(b.porosity, 0.48) << "a gap at " << b.inner << " m";
+  for (const RadialBin& b : bins) {
+    if (b.inner >= s.pipe_radius + 0.005) {
+      EXPECT_LT(b.porosity, 0.48) << "a gap at " << b.inner << " m";
+    }
+  }
   // σ_rr across the boundary, on rings one coarse diameter wide (the finest
   // on which a contact stress is a continuum stress): the ring centred on
   // the boundary against the mean of the rings either side, within 25 %.

@@ -159,3 +159,34 @@ TEST_F(LauncherOverrides, AMalformedSetIsRefusedBeforeTheCaseIsRead) {
 }
 
 }  // namespace
+
+// A case's expected error ([report.expected_error], what the pull-out report
+// tells its reader about how far to trust the case) is checked with the
+// case: its errors are required and bounded, a misspelt key is named.
+TEST(LauncherReport, TheExpectedErrorIsCheckedWithTheCase) {
+  const fs::path root = fs::temp_directory_path() / ("fdcosim-report-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "bin");
+  fs::create_symlink(FDCOSIM_LAUNCHER, root / "bin" / "fdcosim");
+  fs::create_symlink(FDCOSIM_COUPLER, root / "bin" / "fdcosim-coupler");
+  fs::create_symlink(FDCOSIM_DEM, root / "bin" / "fdcosim-dem");
+  const std::string base = std::string(dem_case) + "[report]\nscript = \"pullout\"\n[report.expected_error]\n"
+                           "reference = \"cases/pullout_mdpe\"\nstudy = \"studies/zoned.toml\"\n";
+  auto check = [&](const std::string& extra, std::string& output) {
+    std::ofstream(root / "case.toml") << base << extra;
+    const std::string command = "cd " + root.string() + " && ./bin/fdcosim check case.toml > out.txt 2>&1";
+    const int status = std::system(command.c_str());
+    output = read_text(root / "out.txt");
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  std::string output;
+  EXPECT_EQ(check("peak_pull_force = 0.021\nleading_end_strain_at_peak = -0.01\nseed_spread = 0.05\n", output), 0)
+      << output;
+  EXPECT_EQ(check("peak_pull_force = 0.021\n", output), 1);
+  EXPECT_TRUE(contains(output, "report.expected_error.leading_end_strain_at_peak")) << output;
+  EXPECT_EQ(check("peak_pull_force = 2.1\nleading_end_strain_at_peak = 0.0\n", output), 1);
+  EXPECT_TRUE(contains(output, "report.expected_error.peak_pull_force = 2.1")) << output;
+  EXPECT_EQ(check("peak_pull_force = 0.0\nleading_end_strain_at_peak = 0.0\npeak_force = 0.1\n", output), 1);
+  EXPECT_TRUE(contains(output, "report.expected_error.peak_force")) << output;
+  fs::remove_all(root);
+}

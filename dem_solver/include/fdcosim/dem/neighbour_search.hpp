@@ -2,7 +2,9 @@
 // (each pair i < j once) that carries the per-contact history.
 //
 // At a rebuild (when some particle moved more than skin/2 since the last one):
-//   1. a cell grid of side ≥ 2 r_max + skin is laid over the particles;
+//   1. a cell grid of side ≥ 2 r_max + skin is laid over the particles (a
+//      third of that for a wide grading, r_max ≥ 3 r_min, each particle then
+//      searching the cells within its own reach);
 //   2. the particles are re-sorted into cell order (spatial sorting: the
 //      longest box axis varies slowest, so neighbours of a slot are close in
 //      memory and a contiguous range of slots is a slab of the domain);
@@ -27,6 +29,9 @@
 #include <vector>
 
 namespace fdcosim::dem {
+
+/// r_max / r_min from which the cell grid is finer than a coarse grain's reach.
+inline constexpr double kWideGradingRatio = 3.0;
 
 /// A uniform grid of cubic cells; after a rebuild the particles of cell c are
 /// the slots [cell_start[c], cell_start[c+1]).
@@ -123,6 +128,10 @@ class NeighbourSearch {
   int n_threads_ = 1;
   double max_radius_ = 0.0;
   std::int64_t n_rebuilds_ = 0;
+  /// Cells a coarse grain's reach spans: 1 (cells of 2 r_max + skin), or
+  /// more for a wide grading (sort_into_cells).
+  int reach_cells_ = 1;
+  std::vector<std::vector<std::array<int, 3>>> forward_by_reach_;  ///< forward offsets, by half-width
   CellGrid grid_;
   PairList pairs_;
   std::vector<RowRange> ranges_;
