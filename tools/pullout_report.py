@@ -610,12 +610,13 @@ def expected_error_line(expected):
         return ("Expected error: none recorded for this case (`[report.expected_error]`, from a study against "
                 "a finer reference: README \"Studies\").")
     spread = expected.get("seed_spread")
-    return ("Expected error against %s (`%s`%s): peak pull force %+.1f %%, leading-end strain at the peak "
-            "%+.1f %%%s. A packing's randomness alone moves a run by about as much as the reference's spread."
-            % (expected["reference"], expected["study"],
-               ", %s" % expected["measured"] if expected.get("measured") else "",
-               100.0 * expected["peak_pull_force"], 100.0 * expected["leading_end_strain_at_peak"],
-               "; the reference's own spread between packings %.1f %%" % (100.0 * spread) if spread else ""))
+    return ("Expected error against %s (%s%s): peak pull force %+.1f %%, leading-end strain at the peak "
+            "%+.1f %%%s." % (
+                expected["reference"], expected["source"],
+                ", %s" % expected["measured"] if expected.get("measured") else "",
+                100.0 * expected["peak_pull_force"], 100.0 * expected["leading_end_strain_at_peak"],
+                "; one packing of this case scatters by %.0f %% about its mean, so read one run to that" % (
+                    100.0 * spread) if spread else ""))
 
 
 def write_report(results, case_name, wall_time, compare=()):

@@ -308,14 +308,15 @@ std::optional<std::string> read_report_script(const casefile::Section& root) {
   // error against a finer reference, as the last study measured it.
   if (const auto expected = report->optional_section("expected_error")) {
     expected->required_text("reference", {}, "the case the errors are measured against");
-    expected->required_text("study", {}, "the study file that measured them");
-    expected->text("measured", "", {}, "the commit and date of the study's runs");
+    expected->required_text("source", {}, "where they were measured: a study file, or the section of docs/ "
+                                          "with the runs and their commands");
+    expected->text("measured", "", {}, "the commit and date of the runs");
     for (const char* key : {"peak_pull_force", "leading_end_strain_at_peak"}) {
       expected->required_number(key, casefile::between(-1.0, 1.0),
                                 "relative error of the study's mean against the reference's (0.05: 5 % above)");
     }
     expected->number("seed_spread", 0.0, casefile::between(0.0, 1.0),
-                     "the reference's own relative spread between packings");
+                     "this case's own relative scatter between packings: how far one run strays from its mean");
     expected->finish();
   }
   report->finish();

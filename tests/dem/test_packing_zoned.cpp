@@ -10,9 +10,9 @@
 //   boundary stays within 0.03 of the zones' own. The tolerance is a quarter
 //   of the span between the random close (0.36) and random loose (0.44 to
 //   0.48) packings of spheres: a layer outside it would be a different state
-//   of the sand. Rings of one zone scatter by about 0.01; a boundary drawn
-//   sharply by the grains' centres left the ring 0.035 denser, the blended
-//   one (packing.cpp) about 0.025;
+//   of the sand. Rings of one zone scatter by about 0.01; with sizes 2
+//   apart the boundary ring is about 0.025 denser than the zones, at the
+//   cases' 2.7 about 0.05 (the disabled test below);
 // - the radial stress carries across the boundary: σ_rr, the normal traction
 //   on the cylindrical boundary, is continuous in a bed at rest
 //   (equilibrium); on rings one coarse grain wide the boundary ring carries
@@ -33,7 +33,10 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
-const char* kZonedCase = R"(
+// The zoned bed: a pipe of radius 20 mm in a 0.2 m square box, a 25 mm
+// shell; BULK and SHELL are the two sieve curves.
+std::string zoned_case(const std::string& bulk, const std::string& shell) {
+  return R"(
 [case]
 name = "zoned"
 participants = ["dem"]
@@ -41,18 +44,18 @@ participants = ["dem"]
 scene = "deposition"
 threads = 2
 [dem.soil]
-psd = [[0.009, 0.0], [0.011, 100.0]]
+psd = )" + bulk + R"(
 [dem.box]
-size = [0.05, 0.16, 0.16]      # 5 coarse grains long: about 3 300 grains
+size = [0.10, 0.20, 0.20]
 surcharge = 5.6e3
 [dem.pipe]
 radius = 0.02
-centre = [0.08, 0.08]
+centre = [0.10, 0.10]
 n_around = 24
 n_along = 6
 [dem.shell]
 thickness = 0.025
-psd = [[0.0045, 0.0], [0.0055, 100.0]]
+psd = )" + shell + R"(
 [dem.packing]
 porosity = 0.44              # dense; this small box takes many rounds to 0.43
 deposition_friction_angle = 6.0
@@ -64,6 +67,23 @@ growth_time = 0.005
 [dem.output]
 snapshots = false
 )";
+}
+
+// Two zoned beds: one of sizes 2 apart (5 and 10 mm, narrow curves), and one
+// at the cases' ratio of 2.7 with their curves' shapes (the paper-resolution
+// grading in the shell, the quick case's beyond, both scaled by 0.4).
+struct ZonedBed {
+  std::string text;
+  double fine_d50, coarse_d50;          // m
+  double fine_min, fine_max, coarse_min, coarse_max;  // m, the curves' ends
+};
+const ZonedBed kTwoToOne{zoned_case("[[0.009, 0.0], [0.011, 100.0]]", "[[0.0045, 0.0], [0.0055, 100.0]]"), 0.005,
+                         0.010, 0.0045, 0.0055, 0.009, 0.011};
+const ZonedBed kCasesRatio{
+    zoned_case("[[0.0120, 0.0], [0.0144, 30.0], [0.016, 50.0], [0.0184, 85.0], [0.0208, 100.0]]",
+               "[[0.0042, 0.0], [0.006, 50.0], [0.0068, 65.0], [0.008, 85.0], [0.010, 100.0]]"),
+    0.006, 0.016, 0.0042, 0.010, 0.012, 0.0208};
+
 
 Simulation single_sphere(const Vec3& centre, double radius) {
   MaterialTable materials;
@@ -111,15 +131,16 @@ TEST(PackingZoned, ShellKeysAreCheckedAgainstThePipeAndTheBox) {
   EXPECT_NE(imported.find("imports one"), std::string::npos) << imported;
 }
 
-TEST(PackingZoned, ShellMeetsTheBulkWithoutAGapOrALayer) {
-  const SceneSettings s = read_scene_settings(casefile::CaseFile::parse(kZonedCase, "zoned.toml"));
+void expect_no_gap_and_no_layer(const ZonedBed& bed) {
+  const SceneSettings s = read_scene_settings(casefile::CaseFile::parse(bed.text, "zoned.toml"));
   ASSERT_TRUE(s.shell.has_value());
   const auto out = std::filesystem::temp_directory_path() / ("fdcosim_test_zoned_" + std::to_string(::getpid()));
   SceneModel model = generate_scene_packing(s, out, [](const std::string& line) { std::cout << line << "\n"; });
   std::filesystem::remove_all(out);
   const Simulation& simulation = *model.simulation;
   const double boundary = s.pipe_radius + s.shell->thickness;  // 0.045 m
-  const auto bins = radial_profile(simulation, s.pipe_centre[0], s.pipe_centre[1], s.pipe_radius, 0.075, 0.005,
+  const double coarse_d = bed.coarse_d50, fine_d = bed.fine_d50;
+  const auto bins = radial_profile(simulation, s.pipe_centre[0], s.pipe_centre[1], s.pipe_radius, 0.095, 0.005,
                                    s.box.lower[0], s.box.upper[0]);
   for (const RadialBin& b : bins) {
     std::cout << "ring " << b.inner * 1e3 << "-" << b.outer * 1e3 << " mm: porosity " << b.porosity << ", "
@@ -127,58 +148,75 @@ TEST(PackingZoned, ShellMeetsTheBulkWithoutAGapOrALayer) {
               << " Pa, sigma_zz " << b.vertical_stress << " Pa, p " << b.mean_stress << " Pa, " << b.contacts
               << " contacts\n";
   }
-  // The grains of each zone are where they belong: the rings well inside the
-  // shell hold the fine grading (4.5-5.5 mm), those well outside the coarse.
   auto ring_at = [&](double r) -> const RadialBin& {
     for (const RadialBin& b : bins)
       if (r >= b.inner && r < b.outer) return b;
     throw std::logic_error("no ring");
   };
-  for (double r : {0.0325, 0.0375}) {
-    EXPECT_GT(ring_at(r).mean_diameter, 0.0045);
-    EXPECT_LT(ring_at(r).mean_diameter, 0.0055);
+  // The grains of each zone are where they belong: the rings well inside the
+  // shell hold the fine grading, those well outside it the coarse.
+  const std::vector<double> shell_rings{0.0325, 0.0375}, bulk_rings{0.0675, 0.0725, 0.0775, 0.0825};
+  for (double r : shell_rings) {
+    EXPECT_GT(ring_at(r).mean_diameter, bed.fine_min) << "ring at " << r << " m";
+    EXPECT_LT(ring_at(r).mean_diameter, bed.fine_max) << "ring at " << r << " m";
   }
-  for (double r : {0.0625, 0.0675}) {
-    EXPECT_GT(ring_at(r).mean_diameter, 0.009);
-    EXPECT_LT(ring_at(r).mean_diameter, 0.011);
+  for (double r : bulk_rings) {
+    EXPECT_GT(ring_at(r).mean_diameter, bed.coarse_min) << "ring at " << r << " m";
+    EXPECT_LT(ring_at(r).mean_diameter, bed.coarse_max) << "ring at " << r << " m";
   }
-  // The zones' own porosity and ring-to-ring scatter: away from the pipe's
-  // wall layer (a fine diameter and more) and from the boundary (a coarse
-  // diameter either side).
+  // The zones' own porosity: away from the pipe's wall layer (two fine
+  // diameters), from the boundary (a coarse radius either side, where the
+  // zones blend) and from the box's walls.
   auto mean_of = [](const std::vector<double>& v) {
     double sum = 0.0;
     for (double x : v) sum += x;
     return sum / double(v.size());
   };
-  const std::vector<double> shell_porosity{ring_at(0.0325).porosity, ring_at(0.0375).porosity};
-  const std::vector<double> bulk_porosity{ring_at(0.0575).porosity, ring_at(0.0625).porosity,
-                                          ring_at(0.0675).porosity};
+  std::vector<double> shell_porosity, bulk_porosity;
+  for (double r : shell_rings) shell_porosity.push_back(ring_at(r).porosity);
+  for (double r : bulk_rings) bulk_porosity.push_back(ring_at(r).porosity);
   const double zone_porosity = 0.5 * (mean_of(shell_porosity) + mean_of(bulk_porosity));
   // The boundary ring is one coarse diameter wide, the finest on which a
   // porosity is a property of the packing rather than of single grains.
-  const auto across = radial_profile(simulation, s.pipe_centre[0], s.pipe_centre[1], boundary - 0.005,
-                                     boundary + 0.005, 0.01, s.box.lower[0], s.box.upper[0]);
+  const auto across = radial_profile(simulation, s.pipe_centre[0], s.pipe_centre[1], boundary - 0.5 * coarse_d,
+                                     boundary + 0.5 * coarse_d, coarse_d, s.box.lower[0], s.box.upper[0]);
   std::cout << "zones " << mean_of(shell_porosity) << " (shell), " << mean_of(bulk_porosity)
             << " (bulk); boundary ring " << across.front().porosity << "\n";
   EXPECT_NEAR(across.front().porosity, zone_porosity, 0.03);
   for (const RadialBin& b : bins) {
-    if (b.inner >= s.pipe_radius + 0.005) {
+    if (b.inner >= s.pipe_radius + 2.0 * fine_d) {
       EXPECT_LT(b.porosity, 0.48) << "a gap at " << b.inner << " m";
     }
   }
   // σ_rr across the boundary, on rings one coarse diameter wide (the finest
   // on which a contact stress is a continuum stress): the ring centred on
-  // the boundary against the mean of the rings either side, within 25 %.
-  // The rings of one zone differ by up to 8 % here; a gap would unload the
-  // boundary ring (σ_rr near 0) and a locked-in dense layer would carry
-  // about twice its neighbours' stress.
-  const auto coarse = radial_profile(simulation, s.pipe_centre[0], s.pipe_centre[1], boundary - 0.015,
-                                     boundary + 0.015, 0.01, s.box.lower[0], s.box.upper[0]);
-  ASSERT_EQ(coarse.size(), 3u);
-  for (const RadialBin& b : coarse)
+  // the boundary against the mean of the rings either side, within 25 %. A
+  // gap would unload the boundary ring (σ_rr near 0) and a locked-in dense
+  // layer would carry about twice its neighbours' stress.
+  // (The inner ring starts a fine diameter off the pipe: the pipe's own
+  // contacts are not grain pairs, so its wall layer's stress is not counted.)
+  auto ring = [&](double inner, double outer) {
+    return radial_profile(simulation, s.pipe_centre[0], s.pipe_centre[1], inner, outer, outer - inner,
+                          s.box.lower[0], s.box.upper[0])
+        .front();
+  };
+  const std::vector<RadialBin> rings{ring(s.pipe_radius + fine_d, boundary - 0.5 * coarse_d),
+                                     ring(boundary - 0.5 * coarse_d, boundary + 0.5 * coarse_d),
+                                     ring(boundary + 0.5 * coarse_d, boundary + 1.5 * coarse_d)};
+  for (const RadialBin& b : rings)
     std::cout << "ring " << b.inner * 1e3 << "-" << b.outer * 1e3 << " mm: sigma_rr " << b.radial_stress << " Pa\n";
-  const double neighbours = 0.5 * (coarse[0].radial_stress + coarse[2].radial_stress);
-  EXPECT_NEAR(coarse[1].radial_stress, neighbours, 0.25 * neighbours);
+  const double neighbours = 0.5 * (rings[0].radial_stress + rings[2].radial_stress);
+  EXPECT_NEAR(rings[1].radial_stress, neighbours, 0.25 * neighbours);
+}
+
+TEST(PackingZoned, ShellMeetsTheBulkWithoutAGapOrALayer) { expect_no_gap_and_no_layer(kTwoToOne); }
+
+// Fails today, and is kept to show it: at the cases' size ratio the two sizes
+// pack into a layer about 0.05 denser than the zones along the boundary
+// (boundary ring 0.362 against 0.392 and 0.429; docs/validation.md, "Zoned
+// packings: the boundary"). Run it with --gtest_also_run_disabled_tests.
+TEST(PackingZoned, DISABLED_AtTheCasesSizeRatioTheShellMeetsTheBulkWithoutALayer) {
+  expect_no_gap_and_no_layer(kCasesRatio);
 }
 
 }  // namespace

@@ -171,7 +171,7 @@ TEST(LauncherReport, TheExpectedErrorIsCheckedWithTheCase) {
   fs::create_symlink(FDCOSIM_COUPLER, root / "bin" / "fdcosim-coupler");
   fs::create_symlink(FDCOSIM_DEM, root / "bin" / "fdcosim-dem");
   const std::string base = std::string(dem_case) + "[report]\nscript = \"pullout\"\n[report.expected_error]\n"
-                           "reference = \"cases/pullout_mdpe\"\nstudy = \"studies/zoned.toml\"\n";
+                           "reference = \"cases/pullout_mdpe\"\nsource = \"docs/validation.md\"\n";
   auto check = [&](const std::string& extra, std::string& output) {
     std::ofstream(root / "case.toml") << base << extra;
     const std::string command = "cd " + root.string() + " && ./bin/fdcosim check case.toml > out.txt 2>&1";
