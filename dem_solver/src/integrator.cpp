@@ -9,6 +9,8 @@ namespace fdcosim::dem {
 
 namespace {
 
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
 inline double sign(double x) { return static_cast<double>((x > 0.0) - (x < 0.0)); }
 
 // YADE's cundallDamp2nd: each component of the acceleration is reduced by the
@@ -57,8 +59,13 @@ double integrate_range(ParticleStore& p, std::size_t begin, std::size_t end, dou
     // the new position from registers, not read back after its store
     const Vec3 x_new = position[i] + dt * v;
     position[i] = x_new;
-    if constexpr (Displacement)
-      max_displacement2 = std::max(max_displacement2, (x_new - reference_position[i]).squaredNorm());
+    if constexpr (Displacement) {
+      // A non-finite position (a NaN or Inf force or velocity) counts as an
+      // infinite displacement: std::max would drop a NaN, and the step must
+      // stop on it (Simulation::finish_step names the grain).
+      const double d2 = (x_new - reference_position[i]).squaredNorm();
+      max_displacement2 = std::max(max_displacement2, d2 < kInfinity ? d2 : kInfinity);
+    }
 
     const double inv_i = inverse_inertia[i];
     if (inv_i > 0.0) {

@@ -189,6 +189,7 @@ void Simulation::finish_step() {
     energy_initial_pending_ = false;
   }
   integrate(energy);
+  stop_on_non_finite_state();
   time_ += dt_;
   ++step_;
   context.time = time_;
@@ -199,6 +200,28 @@ void Simulation::finish_step() {
     const std::int64_t interval = settings_.energy_sample_interval;
     if (interval > 0 && step_ % interval == 0) energy_series_.push_back({step_, time_, energy_});
   }
+}
+
+void Simulation::stop_on_non_finite_state() const {
+  // integrate_leapfrog reports a non-finite new position as an infinite
+  // displacement; the state is then searched for the first bad grain.
+  double max2 = 0.0;
+  for (const auto& s : scratch_) max2 = std::max(max2, s.max_displacement2);
+  if (max2 < std::numeric_limits<double>::infinity()) return;
+  const ParticleStore& p = particles_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.position[i].allFinite() && p.velocity[i].allFinite() && p.force[i].allFinite()) continue;
+    std::ostringstream message;
+    message << "DEM: grain " << p.id[i] << " (radius " << p.radius[i] << " m) became non-finite in step " << step_
+            << " (t = " << time_ << " s): position (" << p.position[i].transpose() << "), velocity ("
+            << p.velocity[i].transpose() << "), force (" << p.force[i].transpose()
+            << "); the run is unstable (check the timestep against the stable step and the coupling), so it stops "
+               "here";
+    throw std::runtime_error(message.str());
+  }
+  // A finite jump beyond the largest double is no less a blow-up.
+  throw std::runtime_error("DEM: a grain moved beyond any finite distance in step " + std::to_string(step_) +
+                           "; the run is unstable");
 }
 
 void Simulation::integrate(EnergyLedger* energy) {

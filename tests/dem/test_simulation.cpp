@@ -1,6 +1,7 @@
 // Whole-simulation properties of the DEM core: contact history survives
 // neighbour-list rebuilds and particle removal, repeated runs are identical,
-// and the energy balance closes over a deposition.
+// the energy balance closes over a deposition, and a grain that becomes
+// non-finite stops the run in that step, named.
 #include "dem_test_scenes.hpp"
 
 #include <gtest/gtest.h>
@@ -125,6 +126,29 @@ TEST(Simulation, EnergyBalanceClosesOverADeposition) {
             << e.balance_error() << " J (worst " << worst << " J), kinetic " << e.kinetic()
             << " elastic " << e.elastic() << " friction " << e.friction_dissipated << " rolling "
             << e.rolling_dissipated << " damping " << e.damping_dissipated << "\n";
+}
+
+// A NaN anywhere must stop the run within the step that made it, naming the
+// grain, and not be carried on into the contacts and the results: a grain's
+// velocity set to NaN (as a blow-up would leave it) makes its next position
+// NaN, and that step throws with the grain's id. Without the check the NaN
+// travels until the next neighbour-list rebuild, many steps later.
+TEST(Simulation, ANonFiniteGrainStopsTheStepNamingIt) {
+  auto sim = deposition(2, false, false);
+  sim->run(20);
+  ParticleStore& p = sim->particles();
+  const std::size_t slot = p.size() / 2;
+  const std::uint32_t id = p.id[slot];
+  p.velocity[slot].x() = std::numeric_limits<double>::quiet_NaN();
+  const std::int64_t step = sim->step_index();
+  try {
+    sim->step();
+    FAIL() << "a NaN velocity passed a step";
+  } catch (const std::runtime_error& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("grain " + std::to_string(id) + " "), std::string::npos) << what;
+    EXPECT_NE(what.find("in step " + std::to_string(step)), std::string::npos) << what;
+  }
 }
 
 }  // namespace

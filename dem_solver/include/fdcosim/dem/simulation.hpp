@@ -150,6 +150,9 @@ class Simulation {
   void compute_pair_forces(EnergyLedger* energy);
   template <bool Rolling, bool Twisting, bool Energy>
   void pair_force_kernel(EnergyLedger* energy);
+  /// Throws, naming the grain, when the step left a grain's position,
+  /// velocity or force non-finite (within the step that did it).
+  void stop_on_non_finite_state() const;
   void integrate(EnergyLedger* energy);
 
   ParticleStore particles_;
