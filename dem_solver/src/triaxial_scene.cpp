@@ -97,7 +97,6 @@ class TriaxialRun {
 
   TriaxialResult run_from(const PreparedTriaxialSample& sample) {
     const auto start = Clock::now();
-    const Box& box = *sample.packing.box;
     result_.d50 = sample.d50;
     result_.compaction_friction_deg = sample.compaction_friction_deg;
     result_.stages = sample.stages;

@@ -1,6 +1,6 @@
 // The neighbour search against a brute-force search, for narrow and wide
 // gradings (neighbour_search.hpp: cells of 2 r_max + skin, or a third of
-// that when r_max >= 3 r_min).
+// that when r_max >= 4 r_min).
 // Physics checked: no contact is missed and none is listed twice. The pair
 // list must hold exactly the pairs closer than r_i + r_j + skin, each once
 // (i < j); the brute force tests all N (N − 1) / 2 pairs. Exact: the same
@@ -67,7 +67,7 @@ void expect_same_pairs_as_brute_force(double ratio, int threads) {
 }
 
 TEST(NeighbourSearchWide, NarrowGradingFindsExactlyTheBruteForcePairs) { expect_same_pairs_as_brute_force(1.5, 1); }
-TEST(NeighbourSearchWide, FourToOneFindsExactlyTheBruteForcePairs) { expect_same_pairs_as_brute_force(4.0, 2); }
+TEST(NeighbourSearchWide, FiveToOneFindsExactlyTheBruteForcePairs) { expect_same_pairs_as_brute_force(5.0, 2); }
 TEST(NeighbourSearchWide, TenToOneFindsExactlyTheBruteForcePairs) { expect_same_pairs_as_brute_force(10.0, 2); }
 
 }  // namespace

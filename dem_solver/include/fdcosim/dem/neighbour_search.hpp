@@ -3,7 +3,7 @@
 //
 // At a rebuild (when some particle moved more than skin/2 since the last one):
 //   1. a cell grid of side ≥ 2 r_max + skin is laid over the particles (a
-//      third of that for a wide grading, r_max ≥ 3 r_min, each particle then
+//      third of that for a wide grading, r_max ≥ 4 r_min, each particle then
 //      searching the cells within its own reach);
 //   2. the particles are re-sorted into cell order (spatial sorting: the
 //      longest box axis varies slowest, so neighbours of a slot are close in
@@ -30,8 +30,13 @@
 
 namespace fdcosim::dem {
 
-/// r_max / r_min from which the cell grid is finer than a coarse grain's reach.
-inline constexpr double kWideGradingRatio = 3.0;
+/// r_max / r_min from which the cell grid is finer than a coarse grain's
+/// reach: a zoned packing (1:5) gets it, while the gradings the cases were
+/// calibrated on (the triaxial's Fraser curve, 1:3.6; the paper-resolution
+/// pull-out, 1:2.4) keep the classic grid and with it their slot order and
+/// their numbers to the last digit (a 300-grain triaxial sample's macro
+/// modulus moves by 10 % with the order of its floating-point sums).
+inline constexpr double kWideGradingRatio = 4.0;
 
 /// A uniform grid of cubic cells; after a rebuild the particles of cell c are
 /// the slots [cell_start[c], cell_start[c+1]).
