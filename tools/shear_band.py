@@ -92,8 +92,9 @@ def shear_band(start, pulled, u, pipe, bin_width=None, max_distance=None):
         centres.append(0.5 * (lo + hi))
         means.append(float(fraction[inside].mean()))
         counts.append(int(inside.sum()))
-    def where_falls_to(fraction):
-        level = fraction * means[0] if means else 0.0
+
+    def where_falls_to(share):
+        level = share * means[0] if means else 0.0
         for k in range(1, len(means)):
             if means[k] < level <= means[k - 1]:
                 t = (means[k - 1] - level) / (means[k - 1] - means[k])

@@ -42,6 +42,7 @@ void NeighbourSearch::sort_into_cells(ParticleStore& particles, const std::vecto
   Vec3 lower = Vec3::Constant(std::numeric_limits<double>::infinity());
   Vec3 upper = -lower;
   max_radius_ = 0.0;
+  double min_radius = std::numeric_limits<double>::infinity();
   std::size_t n_new = 0;
   for (std::size_t i = 0; i < n_old; ++i) {
     if (!kept(i)) continue;
@@ -52,6 +53,7 @@ void NeighbourSearch::sort_into_cells(ParticleStore& particles, const std::vecto
     lower = lower.cwiseMin(p);
     upper = upper.cwiseMax(p);
     max_radius_ = std::max(max_radius_, particles.radius[i]);
+    min_radius = std::min(min_radius, particles.radius[i]);
     ++n_new;
   }
   if (n_new == 0) {
@@ -64,9 +66,6 @@ void NeighbourSearch::sort_into_cells(ParticleStore& particles, const std::vecto
   // shell and coarse bulk) gets cells a third of that, up to 16 per
   // particle: a small grain then searches only the cells within its own
   // reach r_i + r_max + skin, not the 27 cells a coarse grain needs.
-  double min_radius = max_radius_;
-  for (std::size_t i = 0; i < n_old; ++i)
-    if (kept(i)) min_radius = std::min(min_radius, particles.radius[i]);
   const bool wide = n_new > 0 && max_radius_ >= kWideGradingRatio * min_radius;
   grid_.cell_size = (2.0 * max_radius_ + skin_) / (wide ? 3.0 : 1.0);
   const Vec3 extent = (upper - lower).cwiseMax(Vec3::Constant(1e-12));
@@ -197,7 +196,6 @@ void NeighbourSearch::build_rows(const ParticleStore& particles) {
     std::sort(pairs_.partner.begin() + pairs_.row_start[i], pairs_.partner.begin() + k);
   }
 }
-
 
 // Puts each carried history at its pair in the new rows (both sorted by j).
 void NeighbourSearch::merge_history() {

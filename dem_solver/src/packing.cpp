@@ -96,12 +96,6 @@ double solid_volume(const ParticleStore& particles) {
   return sum;
 }
 
-bool in_shell(const ShellZone& shell, double pipe_radius, double dy, double dz) {
-  const double outer = pipe_radius + shell.thickness;
-  const double stretched = dz / shell.vertical_stretch;
-  return dy * dy + stretched * stretched < outer * outer && dy * dy + dz * dz >= pipe_radius * pipe_radius;
-}
-
 double shell_volume(const ShellZone& shell, const CylinderRegion& pipe, const Box& box) {
   CylinderRegion outer = pipe;
   outer.radius = pipe.radius + shell.thickness;
@@ -148,9 +142,10 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
   // The fine grains fill what the coarse leave: a fine centre at h inside is
   // kept with probability 1 − cap_fraction(h, a), one at h outside (up to a)
   // with cap_fraction(h, a). The two profiles are mirror images about the
-  // boundary, so the shell's budget stays that of its own volume, and the
-  // bed has no denser or looser layer along the boundary (a sharp boundary
-  // by centre leaves one about 0.035 denser inside it and looser outside).
+  // boundary, so the shell's budget stays that of its own volume. This
+  // places the grains without a layer; growing and compacting them still
+  // makes one where the sizes mix, 0.025 denser than the zones for sizes 2
+  // apart and 0.05 for the cases' 2.7 (docs/validation.md).
   double blend_radius = 0.0;
   if (settings.shell) {
     blend_radius = volume_weighted_radius(grains);
@@ -167,6 +162,12 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
     const double extra = solid / (1.0 - settings.loose_porosity) - container_volume(box, settings.pipe);
     box.upper[2] += extra / footprint;
   }
+  // The cloud's box is raised along z, and the bed's compaction then
+  // shortens every vertical distance by about raised / packed height: the
+  // shell is drawn that much taller in the cloud (an ellipse, its vertical
+  // semi-axis stretched) so that it ends round.
+  const double vertical_stretch =
+      (box.upper[2] - box.lower[2]) / (settings.box.upper[2] - settings.box.lower[2]);
   const double scale = settings.radius_scale;
   const double largest = 0.5 * grains.front().diameter * scale;
   InsertionGrid grid(box, 2.0 * largest);
@@ -180,8 +181,8 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
     const double outer = pipe.radius + settings.shell->thickness + blend_radius;
     shell_bounds.lower[1] = std::max(box.lower[1], pipe.start.y() - outer);
     shell_bounds.upper[1] = std::min(box.upper[1], pipe.start.y() + outer);
-    shell_bounds.lower[2] = std::max(box.lower[2], pipe.start.z() - outer * settings.shell->vertical_stretch);
-    shell_bounds.upper[2] = std::min(box.upper[2], pipe.start.z() + outer * settings.shell->vertical_stretch);
+    shell_bounds.lower[2] = std::max(box.lower[2], pipe.start.z() - outer * vertical_stretch);
+    shell_bounds.upper[2] = std::min(box.upper[2], pipe.start.z() + outer * vertical_stretch);
   }
   if (shell_grains != nullptr)
     *shell_grains = std::size_t(std::count_if(grains.begin(), grains.end(), [](const Grain& g) { return g.shell; }));
@@ -204,7 +205,7 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
       if (settings.shell) {
         const double dy = x.y() - settings.pipe->start.y(), dz = x.z() - settings.pipe->start.z();
         // signed distance from the boundary, > 0 outside (in the cloud's stretched frame)
-        const double beyond = std::hypot(dy, dz / settings.shell->vertical_stretch) - settings.pipe->radius -
+        const double beyond = std::hypot(dy, dz / vertical_stretch) - settings.pipe->radius -
                               settings.shell->thickness;
         if (!grain.shell && beyond < 0.0) continue;
         if (grain.shell) {

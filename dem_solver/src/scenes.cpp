@@ -493,17 +493,7 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
   cloud.porosity = s.porosity;
   cloud.loose_porosity = s.loose_porosity;
   cloud.seed = s.seed;
-  if (s.shell) {
-    cloud.shell = *s.shell;
-    // The raised cloud box compacts to the packed one (packing.hpp ShellZone).
-    if (s.loose_porosity > s.porosity) {
-      const double pores = container_volume(s.box, s.pipe_region());
-      const double footprint = (s.box.upper[0] - s.box.lower[0]) * (s.box.upper[1] - s.box.lower[1]);
-      const double height = s.box.upper[2] - s.box.lower[2];
-      cloud.shell->vertical_stretch =
-          1.0 + pores / footprint * ((1.0 - s.porosity) / (1.0 - s.loose_porosity) - 1.0) / height;
-    }
-  }
+  cloud.shell = s.shell;
   std::size_t shell_grains = 0;
   const Packing final_packing = make_cloud(ParticleSizeDistribution(s.psd), cloud, &shell_grains);
   Packing scaled = final_packing;

@@ -34,21 +34,12 @@ struct CylinderRegion {
 /// soil only carries the surcharge). The shell reaches `thickness` from the
 /// pipe's surface; each zone holds the solid of its own volume at the target
 /// porosity, and the fine grains fill the boundary's first coarse radius on
-/// either side where the coarse leave room, so the boundary is a change of
-/// grain size, not of density.
+/// either side where the coarse leave room. (Grown and compacted, the bed
+/// still packs denser where the sizes mix: docs/validation.md.)
 struct ShellZone {
   double thickness = 0.0;  ///< m, from the pipe's outer surface
   std::vector<ParticleSizeDistribution::Row> psd;
-  /// The cloud is placed in a box raised along z (loose_porosity), and the
-  /// bed's compaction then shortens every vertical distance by about
-  /// raised/packed height: the shell is drawn that much taller in the cloud
-  /// (an ellipse, vertical semi-axis × stretch) so that it ends round.
-  double vertical_stretch = 1.0;
 };
-
-/// Whether a centre at (y, z) relative to the pipe's axis lies within the
-/// shell's boundary (outside the pipe, inside the stretched outer boundary).
-bool in_shell(const ShellZone& shell, double pipe_radius, double dy, double dz);
 
 struct CloudSettings {
   Box box;
