@@ -503,7 +503,7 @@ def main(argv=None):
     def evaluate(angle, how):
         k = len(state["rows"]) + 1
         run = study.make_run("%s=%.3f" % (leaf, angle), None, own + ["%s=%s" % (key, study.toml_value(angle))],
-                             digest, os.path.join(out, "runs", "%s-%.3f" % (leaf, angle)))
+                             digest, os.path.join(out, "runs", "%s-%.3f" % (leaf, angle)), case, state["case_file"])
         record = study.is_done(run)
         ran = record is None
         if record:

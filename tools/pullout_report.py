@@ -591,17 +591,42 @@ def load_comparison(results):
                      "strain": float(series["strain"][i])}}
 
 
-def expected_error_of(results):
-    """The case's [report.expected_error] (its error against a finer
-    reference, from the last study), from the case file the run wrote into
-    its results folder; None when the case records none."""
+def case_of(results):
+    """The case file the run wrote into its results folder (with its --set
+    overrides), as a dict; {} when there is none."""
     import tomllib
     try:
         with open(os.path.join(results, "case.toml"), "rb") as fh:
-            case = tomllib.load(fh)
+            return tomllib.load(fh)
     except FileNotFoundError:
+        return {}
+
+
+def interface_inertial_number(case, run, pressures):
+    """The inertial number of the pull at the pipe's surface, I = v sqrt(rho / p):
+    GDR MiDi's I = gamma_dot d sqrt(rho / p) with the shear rate v / d of a
+    wall sliding at v past grains of diameter d, so independent of d. p is the
+    mean initial pressure on the pipe (Table 3's locations and zones), rho the
+    grain density times the pull's density scaling if any. Below 1e-3 a
+    granular flow is quasi-static, 1e-3 to 1e-1 the dense inertial regime;
+    scaling the grains' density by f multiplies I by sqrt(f), as pulling
+    sqrt(f) times faster does. None without the numbers."""
+    values = [v for zone in (pressures or {}).values() for v in zone.values() if v and v > 0]
+    speed = run.get("pull_speed")
+    density = case.get("dem", {}).get("soil", {}).get("density", 2720.0)
+    if not values or not speed:
         return None
-    return case.get("report", {}).get("expected_error")
+    p = float(np.mean(values))
+    return {"value": float(speed) * math.sqrt(density / p), "pull_speed_m_per_s": float(speed),
+            "grain_density_kg_per_m3": density, "mean_initial_pressure_Pa": p,
+            "definition": "v sqrt(rho / p): a wall sliding at v past grains at pressure p (GDR MiDi 2004); "
+                          "quasi-static below 1e-3, dense inertial flow 1e-3 to 1e-1"}
+
+
+def expected_error_of(results):
+    """The case's [report.expected_error] (its error against a finer
+    reference, from the last study); None when the case records none."""
+    return case_of(results).get("report", {}).get("expected_error")
 
 
 def expected_error_line(expected):
@@ -643,6 +668,12 @@ def write_report(results, case_name, wall_time, compare=()):
         "wall_time_s": wall_time,
         "pipe_material": run.get("material", "unknown"),
     }
+    if "largest_kinetic_to_internal_energy_ratio" in run:  # the quasi-static check (fe.mass_scaling)
+        summary["pipe_quasi_static"] = {
+            "mass_scaling": float(run.get("mass_scaling", 1.0)),
+            "largest_kinetic_to_internal_energy_ratio": float(run["largest_kinetic_to_internal_energy_ratio"]),
+            "at_time_s": float(run.get("largest_kinetic_to_internal_energy_ratio_time", float("nan"))),
+            "threshold": float(run.get("quasi_static_energy_ratio", float("nan")))}  # RunRecorder's
     if others:
         summary["compared"] = [{"results": o["dir"], "label": o["label"], "peak_pull_force_N": o["peak"]["force_N"],
                                 "leading_end_displacement_at_peak_m": o["peak"]["displacement_m"],
@@ -667,6 +698,9 @@ def write_report(results, case_name, wall_time, compare=()):
         summary["soil"] = soil
     expected = expected_error_of(results)
     summary["expected_error"] = expected
+    inertial = interface_inertial_number(case_of(results), run, pressures)
+    if inertial:
+        summary["interface_inertial_number"] = inertial
     with open(os.path.join(results, "summary.json"), "w") as fh:
         json.dump(summary, fh, indent=2)
 
@@ -692,6 +726,20 @@ def write_report(results, case_name, wall_time, compare=()):
             front_mid["at_leading_displacement_m"] * 1e3,
             paper.PAPER_FRONT_STRAIN_14MM / paper.PAPER_MID_STRAIN_14MM, front_mid["ratio"]))
     lines += ["", expected_error_line(expected)]
+    if inertial:
+        lines += ["", "Inertial number of the pull at the pipe's surface, v √(ρ/p) = %.2g (v = %.3g m/s, p = %.1f "
+                  "kPa the mean initial pressure): %s (GDR MiDi: quasi-static below 1e-3; a faster pull or heavier "
+                  "grains raise it)." % (inertial["value"], inertial["pull_speed_m_per_s"],
+                                         inertial["mean_initial_pressure_Pa"] / 1e3,
+                                         "quasi-static" if inertial["value"] < 1e-3 else "the dense inertial regime"
+                                         if inertial["value"] < 0.1 else "a rapid flow")]
+    if "pipe_quasi_static" in summary:
+        q = summary["pipe_quasi_static"]
+        lines += ["", "Pipe inertia: mass scaling %g; the kinetic energy of the pipe reached at most %.2g %% of its "
+                  "internal energy once a tenth of the pull was applied (t = %.3f s)%s." % (
+                      q["mass_scaling"], 100.0 * q["largest_kinetic_to_internal_energy_ratio"], q["at_time_s"],
+                      "" if q["largest_kinetic_to_internal_energy_ratio"] <= q["threshold"] or q["mass_scaling"] == 1
+                      else ": **above %.0f %%, the scaled run is not quasi-static**" % (100.0 * q["threshold"]))]
     lines += ["", "![force-displacement](plots/force_displacement.png)", "![strain](plots/strain.png)",
               "![force per length](plots/force_per_length.png)"]
     if pressures:

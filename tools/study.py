@@ -141,6 +141,20 @@ class StudyFile:
             self.fail(dotted(where, key), value, "a non-empty string (%s)" % doc)
         return value
 
+    def case(self, table, where, required=False):
+        """The case a table names (key `case`, relative to the study file) as
+        (CASE as given to fdcosim run, its case.toml); (None, None) if absent."""
+        text = self.text(table, "case", where, required=required,
+                         doc="a case folder or its .toml, relative to the study file")
+        if text is None:
+            return None, None
+        case = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(self.path)), text))
+        case_file = os.path.join(case, "case.toml") if os.path.isdir(case) else case
+        if not os.path.isfile(case_file):
+            self.fail(dotted(where, "case"), text,
+                      "a case folder holding case.toml, or a .toml file (%s is not there)" % case_file)
+        return case, case_file
+
     def overrides(self, table, key, where):
         """A table of --set overrides, as {dotted key: value}: a nested table
         (`set = { coupling.scheme = "serial" }`) reads as its dotted keys."""
@@ -193,12 +207,7 @@ def load_study(path):
     name = f.text(study, "name", "study", os.path.splitext(os.path.basename(path))[0], doc="the study's name")
     if not re.match(r"^[A-Za-z0-9_.-]+$", name):
         f.fail("study.name", name, "a name of letters, digits, '.', '_' and '-' (it names the output folder)")
-    case_text = f.text(study, "case", "study", required=True,
-                       doc="the base case: a case folder or its .toml, relative to the study file")
-    case = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(path)), case_text))
-    case_file = os.path.join(case, "case.toml") if os.path.isdir(case) else case
-    if not os.path.isfile(case_file):
-        f.fail("study.case", case_text, "a case folder holding case.toml, or a .toml file (%s is not there)" % case_file)
+    case, case_file = f.case(study, "study", required=True)
     seeds = study.get("seeds", [1])
     if (not isinstance(seeds, list) or not seeds or
             not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds) or
@@ -208,9 +217,10 @@ def load_study(path):
     common = f.overrides(study, "set", "study")
 
     reference_table = f.table(f.root, "reference", "") or {}
-    f.finish(reference_table, "reference", ["name", "set"])
+    f.finish(reference_table, "reference", ["name", "case", "set"])
     reference = {"name": f.text(reference_table, "name", "reference", "reference", doc="the reference's name"),
                  "set": f.overrides(reference_table, "set", "reference")}
+    reference["case"], reference["case_file"] = f.case(reference_table, "reference")
 
     variants = []
     listed = f.root.get("variants", [])
@@ -218,9 +228,10 @@ def load_study(path):
         f.fail("variants", listed, "an array of tables [[variants]], each with name and set")
     for k, table in enumerate(listed):
         where = "variants[%d]" % k
-        f.finish(table, where, ["name", "set"])
+        f.finish(table, where, ["name", "case", "set"])
         variants.append({"name": f.text(table, "name", where, required=True, doc="the variant's name"),
                          "set": f.overrides(table, "set", where)})
+        variants[-1]["case"], variants[-1]["case_file"] = f.case(table, where)
     axes = f.table(f.root, "axes", "") or {}
     product = []
     for axis, table in axes.items():
@@ -242,7 +253,7 @@ def load_study(path):
     if product:
         for combination in itertools.product(*[[(axis, key, v) for v in values] for axis, key, values in product]):
             variants.append({"name": ",".join("%s=%s" % (axis, short_value(v)) for axis, _, v in combination),
-                             "set": {key: v for _, key, v in combination}})
+                             "set": {key: v for _, key, v in combination}, "case": None, "case_file": None})
     if not variants:
         raise StudyError("%s: no variants: expected [[variants]] tables (name, set) or [axes.NAME] tables "
                          "(key, values)" % f.display)
@@ -251,6 +262,9 @@ def load_study(path):
         if names.count(n) > 1:
             raise StudyError("%s: the name \"%s\" is given to more than one variant (the reference's included)"
                              % (f.display, n))
+    for v in [reference] + variants:  # a variant without its own case runs the base case
+        if v["case"] is None:
+            v["case"], v["case_file"] = case, case_file
     return {"file": os.path.abspath(path), "display": f.display, "name": name, "case": case, "case_file": case_file,
             "description": study.get("description", ""), "seeds": seeds, "common": common,
             "reference": reference, "variants": variants}
@@ -279,13 +293,13 @@ def case_digest(case_file):
         return hashlib.sha256(fh.read()).hexdigest()
 
 
-def make_run(variant, seed, arguments, digest, folder):
+def make_run(variant, seed, arguments, digest, folder, case, case_file):
     """One run of `fdcosim run CASE --set ARGUMENTS --out FOLDER`, as Study.run_one
     and is_done take it; `seed` names it (None: the case's own, not in its
     label). Its inputs are the case file's digest (case_digest) and the
     --set arguments, in any order."""
     inputs = json.dumps({"case_sha256": digest, "set": sorted(arguments)}, sort_keys=True)
-    return {"variant": variant, "seed": seed, "arguments": arguments,
+    return {"variant": variant, "seed": seed, "arguments": arguments, "case": case, "case_file": case_file,
             "inputs_hash": hashlib.sha256(inputs.encode()).hexdigest()[:16], "folder": folder}
 
 
@@ -299,15 +313,16 @@ def plan_runs(study, out):
     order reference, then each variant, each over the seeds. A variant whose
     overrides are another's (the reference's too) shares its runs."""
     runs, by_arguments = [], {}
-    digest = case_digest(study["case_file"])
     for variant in [study["reference"]] + study["variants"]:
         variant["runs"] = []
+        digest = case_digest(variant["case_file"])
         for seed in study["seeds"]:
             arguments = arguments_of(study, variant, seed)
-            key = tuple(sorted(arguments))
+            key = (variant["case_file"],) + tuple(sorted(arguments))
             if key not in by_arguments:
                 run = make_run(variant["name"], seed, arguments, digest,
-                               os.path.join(out, "runs", slug(variant["name"]), "seed-%d" % seed))
+                               os.path.join(out, "runs", slug(variant["name"]), "seed-%d" % seed),
+                               variant["case"], variant["case_file"])
                 by_arguments[key] = run
                 runs.append(run)
             variant["runs"].append(by_arguments[key])
@@ -332,7 +347,7 @@ def check_runs(fdcosim, study, runs):
     (run, lines naming what is wrong)."""
     failures = []
     for run in runs:
-        command = [fdcosim, "check", study["case"]]
+        command = [fdcosim, "check", run["case"]]
         for argument in run["arguments"]:
             command += ["--set", argument]
         result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -525,7 +540,7 @@ class Study:
         if os.path.exists(folder):
             shutil.rmtree(folder)  # an earlier incomplete run, or one with other inputs
         os.makedirs(folder)
-        command = [self.args.fdcosim, "run", self.study["case"], "--out", folder]
+        command = [self.args.fdcosim, "run", run["case"], "--out", folder]
         for argument in run["arguments"]:
             command += ["--set", argument]
         if self.args.stage_cache:
@@ -575,7 +590,7 @@ class Study:
         main_end = output.main_end if output.main_end is not None else end
         record = {
             "variant": run["variant"], "seed": run["seed"], "arguments": run["arguments"],
-            "inputs_hash": run["inputs_hash"], "base_case": self.study["case_file"],
+            "inputs_hash": run["inputs_hash"], "base_case": run["case_file"],
             "timings": {"wall_s": end - start, "stage_s": main_start - start, "run_s": main_end - main_start,
                         "report_s": end - main_end},
             "stages": {name: {k: v for k, v in s.items() if k != "began"} for name, s in output.stages.items()},
@@ -672,6 +687,7 @@ def analyse(study, records_of):
         for name in keys:
             stats[name] = analysis.mean_spread([r["headline"].get(name) for r in records])
         row = {"name": v["name"], "set": resolved_set(study, v), "own_set": v["set"], "records": records, "stats": stats,
+               "case_file": v["case_file"] if v["case_file"] != study["case_file"] else None,
                "stages": stage_summary(records)}
         if records and grid is not None:
             on_grid = [analysis.on_grid(b, grid) for b in curves[v["name"]]]
@@ -761,7 +777,8 @@ def write_json(out, study, result, failed):
     }
     for row in result["rows"]:
         doc["variants"].append({
-            "name": row["name"], "set": row["set"], "is_reference": row is result["rows"][0],
+            "name": row["name"], "case": row["case_file"] or study["case_file"], "set": row["set"],
+            "is_reference": row is result["rows"][0],
             "stages": row["stages"],
             "stats": {k: stat_dict(v) for k, v in row["stats"].items()},
             "errors": row.get("errors", {}),
@@ -776,7 +793,11 @@ def write_json(out, study, result, failed):
 def overrides_text(row, own=False):
     """The overrides of a variant as run, or (own) without the study's common ones."""
     overrides = row["own_set"] if own else row["set"]
-    return ", ".join("%s=%s" % (k, toml_value(v)) for k, v in overrides.items()) or "(the base case)"
+    text = ", ".join("%s=%s" % (k, toml_value(v)) for k, v in overrides.items())
+    if row.get("case_file"):  # a variant of another case than the study's
+        where = os.path.relpath(row["case_file"])
+        return "case %s%s" % (where if not where.startswith("..") else row["case_file"], ", " + text if text else "")
+    return text or "(the base case)"
 
 
 def fmt(value, digits=4, scale=1.0):

@@ -9,7 +9,9 @@
 namespace fdcosim::dem {
 
 CoupledSoil::CoupledSoil(const SceneSettings& settings, const Packing& packing)
-    : model_(make_scene_model(settings, packing, /*rigid_pipe=*/false, packing.box)) {}
+    : model_(make_scene_model(settings, packing, /*rigid_pipe=*/false, packing.box)) {
+  apply_pull_guards(settings, *model_.simulation);
+}
 
 void CoupledSoil::refuse_grains_inside(const std::vector<double>& coordinates) const {
   // The pipe's outer surface is a tube along x: its axis is the mean (y, z)

@@ -23,13 +23,13 @@ inline Vec3 damped(const Vec3& a, const Vec3& v, double dt, double lambda) {
 }
 
 template <bool Energy, bool Displacement>
-double integrate_range(ParticleStore& p, std::size_t begin, std::size_t end, double dt,
+IntegrationExtremes integrate_range(ParticleStore& p, std::size_t begin, std::size_t end, double dt,
                        const IntegratorSettings& settings, EnergyLedger* energy,
                        const Vec3* reference_position) {
   const double lambda = settings.local_damping;
   const Vec3 g = settings.gravity;
   double damping_loss = 0.0, gravity_work = 0.0, kinetic_t = 0.0, kinetic_r = 0.0;
-  double max_displacement2 = 0.0;
+  double max_displacement2 = 0.0, max_speed2 = 0.0;
   // the arrays once, outside the loop (the stores to them could otherwise
   // make the compiler reload their addresses for every particle)
   const double* inverse_mass = p.inverse_mass.data();
@@ -55,6 +55,7 @@ double integrate_range(ParticleStore& p, std::size_t begin, std::size_t end, dou
       }
       v = v_new;
       velocity[i] = v;
+      max_speed2 = std::max(max_speed2, v.squaredNorm());
     }
     // the new position from registers, not read back after its store
     const Vec3 x_new = position[i] + dt * v;
@@ -87,12 +88,12 @@ double integrate_range(ParticleStore& p, std::size_t begin, std::size_t end, dou
     energy->kinetic_translational += kinetic_t;
     energy->kinetic_rotational += kinetic_r;
   }
-  return max_displacement2;
+  return {max_displacement2, max_speed2};
 }
 
 }  // namespace
 
-double integrate_leapfrog(ParticleStore& particles, std::size_t begin, std::size_t end, double dt,
+IntegrationExtremes integrate_leapfrog(ParticleStore& particles, std::size_t begin, std::size_t end, double dt,
                           const IntegratorSettings& settings, EnergyLedger* energy,
                           const Vec3* reference_position) {
   const Vec3* ref = reference_position;

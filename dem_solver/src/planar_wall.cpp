@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <sstream>
 #include <stdexcept>
 
 namespace fdcosim::dem {
@@ -146,9 +147,12 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
     if (distance < 0.0) {
       ++n_tunnelled_;
       if (!tunnel_reported_) {
-        std::cerr << "fdcosim-dem: warning: particle " << particles.id[i] << " is behind wall '"
-                  << name_ << "' (centre " << -distance << " m past the plane) at step "
-                  << context.step << "; the step is too large or the wall moves too fast\n";
+        std::ostringstream first;
+        first << "particle " << particles.id[i] << " is behind wall '" << name_ << "' (centre " << -distance
+              << " m past the plane) at step " << context.step;
+        first_tunnelling_ = first.str();
+        std::cerr << "fdcosim-dem: warning: " << first_tunnelling_
+                  << "; the step is too large or the wall moves too fast\n";
         tunnel_reported_ = true;
       }
     }

@@ -180,6 +180,7 @@ int run_rigid_pipe(const SceneSettings& s, const std::filesystem::path& out) {
            s.generation.max_settle_time, s.generation.check_interval);
   }
   Simulation& simulation = *model.simulation;
+  apply_pull_guards(s, simulation);
   TriangleSurface& pipe = *model.box->pipe();
   pipe.set_vertical_freedom(std::nullopt);  // the pull prescribes its motion
   const Vec3 axis = Vec3::UnitX();
@@ -240,6 +241,11 @@ std::vector<ParticleSizeDistribution::Row> pullout_sand_psd() {
   std::vector<ParticleSizeDistribution::Row> rows = fraser_river_sand_scaled_psd();  // × 25
   for (auto& row : rows) row.diameter *= 59.0 / 25.0;
   return rows;
+}
+
+void apply_pull_guards(const SceneSettings& s, Simulation& simulation) {
+  simulation.set_overlap_limit(s.overlap_limit);
+  simulation.set_tunnelled_limit(s.tunnelled_limit);
 }
 
 CylinderRegion SceneSettings::pipe_region() const {
@@ -341,6 +347,15 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
     s.pull_speed = pull->number("speed", s.pull_speed, cf::positive(), "pull speed along x, m/s");
     s.pull_displacement = pull->number("displacement", s.pull_displacement, cf::positive(),
                                        "pull distance, m");
+    s.overlap_limit = pull->number(
+        "overlap_limit", s.overlap_limit, cf::between(0.0, 1.0),
+        "stop the pull when two grains overlap by more than this fraction of the smaller radius, or a grain "
+        "moves fast enough that meeting a rigid wall would press it that deep (0: off; sand at 10-100 kPa "
+        "overlaps by 1e-4 to 1e-3)");
+    s.tunnelled_limit = static_cast<std::size_t>(pull->integer(
+        "tunnelled_limit", static_cast<std::int64_t>(s.tunnelled_limit), 0, 1000000000,
+        "stop the pull when more grains than this have tunnelled through the pipe or a wall (each lost its "
+        "contact)"));
     s.stress_controlled_sides =
         pull->text("side_walls", "fixed", {"fixed", "stress"},
                    "the two side walls across the pipe during the coupled pull: fixed in place (paper 3.1), or "

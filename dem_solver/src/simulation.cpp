@@ -148,7 +148,10 @@ StepContext Simulation::step_context(EnergyLedger* energy) const {
 
 void Simulation::prepare_step() {
   if (step_prepared_) throw std::logic_error("Simulation::prepare_step twice without finish_step()");
-  if (rebuild_due()) rebuild_neighbours(nullptr);
+  if (rebuild_due()) {
+    rebuild_neighbours(nullptr);
+    stop_on_deep_overlap();  // overlaps grow smoothly: at the rebuilds is soon enough
+  }
   step_energy_ = EnergyLedger{};
   EnergyLedger* energy = settings_.track_energy ? &step_energy_ : nullptr;
   compute_pair_forces(energy);
@@ -190,6 +193,8 @@ void Simulation::finish_step() {
   }
   integrate(energy);
   stop_on_non_finite_state();
+  stop_on_runaway_grain();
+  stop_on_tunnelling();
   time_ += dt_;
   ++step_;
   context.time = time_;
@@ -224,6 +229,78 @@ void Simulation::stop_on_non_finite_state() const {
                            "; the run is unstable");
 }
 
+void Simulation::set_overlap_limit(double fraction) {
+  if (!(fraction >= 0.0)) throw std::invalid_argument("Simulation::set_overlap_limit: a fraction >= 0 expected");
+  overlap_limit_ = fraction;
+  runaway_speed2_ = std::numeric_limits<double>::infinity();
+  if (fraction == 0.0) return;
+  // v > f sqrt(3 / (2 pi)) c with c = sqrt(E / rho), for the slowest material (header)
+  double c_min = std::numeric_limits<double>::infinity();
+  for (std::size_t m = 0; m < materials_.size(); ++m) {
+    const Material& material = materials_.material(static_cast<std::uint16_t>(m));
+    c_min = std::min(c_min, std::sqrt(material.young_modulus / material.density));
+  }
+  const double speed = fraction * std::sqrt(3.0 / (2.0 * 3.14159265358979323846)) * c_min;
+  runaway_speed2_ = speed * speed;
+}
+
+Simulation::LargestOverlap Simulation::largest_overlap() const {
+  LargestOverlap largest;
+  for_each_pair_contact([&](const PairContact& c) {
+    const double ratio = c.overlap / std::min(particles_.radius[c.slot1], particles_.radius[c.slot2]);
+    if (ratio > largest.ratio) {
+      largest = {ratio, c.overlap, particles_.id[c.slot1], particles_.id[c.slot2]};
+    }
+  });
+  return largest;
+}
+
+void Simulation::stop_on_deep_overlap() const {
+  if (overlap_limit_ <= 0.0) return;
+  const LargestOverlap largest = largest_overlap();
+  if (largest.ratio <= overlap_limit_) return;
+  std::ostringstream message;
+  message << "DEM: grains " << largest.id1 << " and " << largest.id2 << " overlap by " << largest.overlap
+          << " m, " << largest.ratio << " of the smaller radius, in step " << step_ << " (t = " << time_
+          << " s), beyond the limit " << overlap_limit_
+          << ": the linear contact law means nothing that deep (the stiffness is too low for the load, or the run "
+             "is unstable), so it stops here";
+  throw std::runtime_error(message.str());
+}
+
+void Simulation::stop_on_runaway_grain() const {
+  double max2 = 0.0;
+  for (const auto& s : scratch_) max2 = std::max(max2, s.max_speed2);
+  if (max2 <= runaway_speed2_) return;
+  const ParticleStore& p = particles_;
+  std::size_t fastest = 0;
+  for (std::size_t i = 1; i < p.size(); ++i)
+    if (p.velocity[i].squaredNorm() > p.velocity[fastest].squaredNorm()) fastest = i;
+  std::ostringstream message;
+  message << "DEM: grain " << p.id[fastest] << " (radius " << p.radius[fastest] << " m) moves at "
+          << p.velocity[fastest].norm() << " m/s in step " << step_ << " (t = " << time_ << " s), position ("
+          << p.position[fastest].transpose() << "), above " << std::sqrt(runaway_speed2_)
+          << " m/s, the speed at which its kinetic energy would press a contact " << overlap_limit_
+          << " of its radius deep: the run is blowing up (check the timestep against the stable step, the "
+             "stiffnesses and the coupling), so it stops here";
+  throw std::runtime_error(message.str());
+}
+
+void Simulation::stop_on_tunnelling() const {
+  if (tunnelled_limit_ == std::numeric_limits<std::size_t>::max()) return;
+  std::size_t total = 0;
+  for (const auto& b : boundaries_) total += b->n_tunnelled();
+  if (total <= tunnelled_limit_) return;
+  std::ostringstream message;
+  message << "DEM: " << total << " grain(s) have tunnelled through a boundary by step " << step_ << " (t = "
+          << time_ << " s), above the limit " << tunnelled_limit_ << ":";
+  for (const auto& b : boundaries_)
+    if (b->n_tunnelled() > 0) message << " " << b->name() << " " << b->n_tunnelled() << " (first: " << b->first_tunnelling() << ");";
+  message << " each lost its contact with the surface it crossed (the surface or the grain moved too far in a "
+             "step: check the timestep and the coupling), so the run stops here";
+  throw std::runtime_error(message.str());
+}
+
 void Simulation::integrate(EnergyLedger* energy) {
   const auto& ranges = neighbours_.row_ranges();
   const int n_ranges = static_cast<int>(ranges.size());
@@ -235,9 +312,11 @@ void Simulation::integrate(EnergyLedger* energy) {
       EnergyLedger* e = energy != nullptr ? &scratch.energy : nullptr;
       // with the displacement since the last rebuild (the Verlet criterion of
       // the next step) in the same pass over the positions
-      scratch.max_displacement2 =
+      const IntegrationExtremes extremes =
           integrate_leapfrog(particles_, ranges[t].begin, ranges[t].end, dt_, settings_.integrator, e,
                              neighbours_.reference_positions().data());
+      scratch.max_displacement2 = extremes.max_displacement2;
+      scratch.max_speed2 = extremes.max_speed2;
     }
   }
   if (energy != nullptr)

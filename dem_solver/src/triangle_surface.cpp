@@ -1,5 +1,7 @@
 #include "fdcosim/dem/triangle_surface.hpp"
 
+#include <sstream>
+
 #include "fdcosim/dem/material.hpp"
 #include "fdcosim/dem/triangle_geometry.hpp"
 
@@ -492,6 +494,15 @@ TriangleSurface make_cylinder_surface(const std::string& name, const Vec3& start
   TriangleSurface surface(name, positions.size(), std::move(triangles), material);
   surface.set_vertices(positions, std::vector<Vec3>(positions.size(), Vec3::Zero()));
   return surface;
+}
+
+std::string TriangleSurface::first_tunnelling() const {
+  if (tunnel_events_.empty()) return {};
+  const TunnelEvent& e = tunnel_events_.front();
+  std::ostringstream out;
+  out << "particle " << e.particle_id << " crossed triangle " << e.triangle << " of '" << name() << "' in step "
+      << e.step;
+  return out.str();
 }
 
 }  // namespace fdcosim::dem

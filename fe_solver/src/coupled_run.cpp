@@ -122,7 +122,9 @@ int run_coupled(const std::filesystem::path& case_path, const std::string& endpo
   }
   recorder.finish("end of run");
   std::cout << "fdcosim-fe: done after " << n << " coupling steps: pull force " << simulation.pull_force()
-            << " N at leading-end displacement " << simulation.leading_end_displacement() << " m" << std::endl;
+            << " N at leading-end displacement " << simulation.leading_end_displacement()
+            << " m; kinetic energy at most " << 100.0 * recorder.largest_energy_ratio()
+            << " % of the internal energy (t = " << recorder.largest_energy_ratio_time() << " s)" << std::endl;
   return 0;
 }
 

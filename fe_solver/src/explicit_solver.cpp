@@ -115,7 +115,7 @@ void ExplicitSolver::advance_kinematics() {
     energies_.damping_loss += damping_power * previous_half_step_;
   }
   energies_.kinetic = kinetic;
-  if (step_count_ > 0) check_stability();
+  check_stability();
 
   for (std::size_t d = 0; d < n_dofs_; ++d) last_increment_[d] = displacement_[d] - previous_displacement_[d];
   previous_loading_.swap(loading_);
@@ -140,8 +140,25 @@ void ExplicitSolver::require_internal_force(const char* what) const {
 
 void ExplicitSolver::check_stability() const {
   const double limit = 10.0 * (absolute_work_ + energies_.initial) + 1e-300;
-  if (std::isfinite(half_step_kinetic_) && half_step_kinetic_ <= limit) return;
+  // (the energy test from the second step on: before it no work is counted)
+  if (std::isfinite(half_step_kinetic_) && (step_count_ == 0 || half_step_kinetic_ <= limit)) return;
   std::ostringstream message;
+  if (!std::isfinite(half_step_kinetic_)) {
+    // A NaN or Inf: name the first node where it is (a velocity, or the
+    // applied force that made it: a NaN from outside, e.g. the coupling).
+    for (std::size_t d = 0; d < n_dofs_; ++d) {
+      if (std::isfinite(velocity_[d]) && std::isfinite(applied_force_[d]) && std::isfinite(displacement_[d]))
+        continue;
+      const char axis = "xyz"[d % 3];
+      message << "explicit FE state became non-finite at step " << step_count_ << " (t = " << time_ << " s): node "
+              << d / 3 << ", component " << axis << ": displacement " << displacement_[d] << " m, velocity "
+              << velocity_[d] << " m/s, applied force " << applied_force_[d] << " N, internal force "
+              << internal_force_[d] << " N; "
+              << (std::isfinite(applied_force_[d]) ? "the integration blew up (check dt against the stable step)"
+                                                   : "the applied (interface or load) force was not finite");
+      throw InstabilityError(message.str());
+    }
+  }
   message << "explicit FE integration is unstable at step " << step_count_ << " (t = " << time_
           << " s): kinetic energy " << half_step_kinetic_ << " J exceeds ten times the work put into the pipe ("
           << absolute_work_ + energies_.initial << " J); time step dt = " << dt_ << " s";

@@ -66,6 +66,9 @@ FeSettings read_fe_settings(const Section& fe) {
     fe.fail("incompatible_modes", "is for degree 1 (eight-node) elements; 27-node elements do not lock");
   settings.density = fe.number("density", 940.0, casefile::positive(),
                                "pipe density, kg/m^3 (not in the paper: typical MDPE, ISO 4437 926-940)");
+  settings.mass_scaling = fe.number("mass_scaling", 1.0, casefile::at_least(1.0),
+                                    "factor on the pipe's inertia for a quasi-static run (the weight keeps "
+                                    "`density`): the FE's stable step grows by its square root");
   settings.kinematics = fe.boolean("finite_strain", false, "total Lagrangian finite-strain kinematics")
                             ? Kinematics::finite_strain
                             : Kinematics::small_strain;
@@ -167,7 +170,9 @@ FeSettings read_fe_settings(const Section& fe) {
 double damping_coefficient(const FeSettings& settings) {
   double omega = settings.damping.reference_frequency;
   if (omega == 0.0) {
-    const double wave_speed = std::sqrt(settings.material->initial_youngs_modulus() / settings.density);
+    // The model's own first mode: with mass scaling the damping stays the
+    // same fraction of critical for the scaled mass.
+    const double wave_speed = std::sqrt(settings.material->initial_youngs_modulus() / settings.inertial_density());
     omega = 3.14159265358979323846 / (2.0 * settings.pipe.length) * wave_speed;
   }
   return 2.0 * settings.damping.ratio * omega;

@@ -18,11 +18,12 @@ PipeLoading::PipeLoading(const PipeModel& model, const FeSettings& settings)
     : model_(model), settings_(settings), steady_load_(model.n_dofs(), 0.0) {
   const LoadSettings& loads = settings.loads;
   const double end_pressure = loads.end_force / model.cross_section_area;  // uniform over the face
+  const double weight_per_inertial_mass = 1.0 / settings.mass_scaling;      // the weight is not scaled
   for (std::size_t n = 0; n < model.n_nodes; ++n) {
     steady_load_[3 * n] += loads.axial_shear * model.outer_surface_weights[n] +
                            end_pressure * model.leading_face_weights[n];
     if (loads.self_weight)
-      for (unsigned c = 0; c < 3; ++c) steady_load_[3 * n + c] += model.lumped_mass[n] * loads.gravity[c];
+      for (unsigned c = 0; c < 3; ++c) steady_load_[3 * n + c] += weight_per_inertial_mass * model.lumped_mass[n] * loads.gravity[c];
   }
   leading_axial_dofs_ = face_dofs(model.leading_end_nodes, true);
 }
@@ -60,6 +61,14 @@ double PipeLoading::leading_end_displacement(const std::vector<double>& displace
   double sum = 0.0;
   for (std::size_t d : leading_axial_dofs_) sum += displacement[d];
   return sum / double(leading_axial_dofs_.size());
+}
+
+double PipeLoading::applied_fraction(double time) const {
+  if (settings_.leading_end == EndSupport::pulled)
+    return settings_.pull.target_displacement > 0.0
+               ? settings_.pull.displacement(time) / settings_.pull.target_displacement
+               : 1.0;
+  return settings_.loads.factor(time);
 }
 
 bool PipeLoading::loading_complete(double time) const {

@@ -7,7 +7,7 @@ namespace fdcosim::fe {
 
 PipeSimulation::PipeSimulation(FeSettings settings)
     : settings_(std::move(settings)),
-      model_(build_pipe_model(settings_.pipe, settings_.density)),
+      model_(build_pipe_model(settings_.pipe, settings_.inertial_density())),
       solver_(model_, *settings_.material, settings_.kinematics),
       loading_(model_, settings_),
       stiffness_(model_) {

@@ -72,6 +72,7 @@ void ResultsWriter::flush() {
     file_->append("/series/pull_force", column(&SeriesSample::pull_force));
     file_->append("/series/gauge_strain", column(&SeriesSample::gauge_strain));
     file_->append("/series/kinetic_energy", column(&SeriesSample::kinetic_energy));
+    file_->append("/series/internal_energy", column(&SeriesSample::internal_energy));
     file_->append("/series/out_of_balance", column(&SeriesSample::out_of_balance));
     file_->append("/series/time_step", column(&SeriesSample::time_step));
     pending_.clear();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <sstream>
 
 namespace fdcosim::fe {
@@ -16,6 +17,7 @@ RunRecorder::RunRecorder(PipeSimulation& simulation, ResultsWriter& writer, doub
   writer.run_attribute("material", s.material->describe());
   writer.run_attribute("kinematics", s.kinematics == Kinematics::finite_strain ? "finite_strain" : "small_strain");
   writer.run_attribute("density", s.density);
+  writer.run_attribute("mass_scaling", s.mass_scaling);
   writer.run_attribute("damping_ratio", s.damping.ratio);
   writer.run_attribute("damping_coefficient", simulation.solver().damping_coefficient());
   writer.run_attribute("local_damping", simulation.solver().local_damping());
@@ -30,9 +32,16 @@ RunRecorder::RunRecorder(PipeSimulation& simulation, ResultsWriter& writer, doub
 
 void RunRecorder::sample() {
   const ExplicitSolver& solver = simulation_.solver();
+  const EnergyBalance& energies = solver.energies();
   writer_.add_sample({solver.time(), simulation_.leading_end_displacement(), simulation_.pull_force(),
-                      simulation_.gauge_strain(), solver.energies().kinetic, simulation_.relative_out_of_balance(),
-                      solver.time_step()});
+                      simulation_.gauge_strain(), energies.kinetic, energies.internal,
+                      simulation_.relative_out_of_balance(), solver.time_step()});
+  if (simulation_.loading().applied_fraction(solver.time()) < 0.1 || !(energies.internal > 0.0)) return;
+  const double ratio = energies.kinetic / energies.internal;
+  if (ratio > largest_energy_ratio_) {
+    largest_energy_ratio_ = ratio;
+    largest_energy_ratio_time_ = solver.time();
+  }
 }
 
 void RunRecorder::record() {
@@ -50,8 +59,19 @@ void RunRecorder::record() {
   }
 }
 
-void RunRecorder::finish(const std::string& label) {
+void RunRecorder::finish(const std::string& label, bool relaxed) {
   sample();
+  const double scaling = simulation_.settings().mass_scaling;
+  if (scaling > 1.0 && !relaxed && largest_energy_ratio_ > quasi_static_energy_ratio)
+    std::cout << "fdcosim-fe: warning: fe.mass_scaling = " << scaling << ": the kinetic energy reached "
+              << 100.0 * largest_energy_ratio_ << " % of the internal energy (t = " << largest_energy_ratio_time_
+              << " s; above " << 100.0 * quasi_static_energy_ratio
+              << " %): the scaled inertia is not small against the load, the run is not quasi-static; lower "
+                 "fe.mass_scaling"
+              << std::endl;
+  writer_.run_attribute("largest_kinetic_to_internal_energy_ratio", largest_energy_ratio_);
+  writer_.run_attribute("largest_kinetic_to_internal_energy_ratio_time", largest_energy_ratio_time_);
+  writer_.run_attribute("quasi_static_energy_ratio", quasi_static_energy_ratio);
   writer_.add_snapshot(label, simulation_.solver().time(), simulation_.leading_end_displacement(),
                        simulation_.solver().displacement());
   writer_.flush();

@@ -58,11 +58,12 @@ int run_standalone(const std::filesystem::path& case_path, const std::filesystem
                 << std::endl;
     }
   }
-  recorder.finish(outcome);
+  recorder.finish(outcome, outcome == "relaxed");
   std::cout << "fdcosim-fe: " << outcome << " at t = " << simulation.solver().time() << " s after "
             << simulation.solver().step_count() << " steps: pull force " << simulation.pull_force()
             << " N, leading-end displacement " << simulation.leading_end_displacement() << " m, gauge strain "
-            << simulation.gauge_strain() << "; results in " << writer.h5_path().string() << std::endl;
+            << simulation.gauge_strain() << "; kinetic energy at most " << 100.0 * recorder.largest_energy_ratio()
+            << " % of the internal energy; results in " << writer.h5_path().string() << std::endl;
   return 0;
 }
 

@@ -185,6 +185,10 @@ TEST(SceneRigidPipe, AGrainInsideThePipeIsRefusedNamingIt) {
 
 TEST(SceneRigidPipe, CoupledSoilReturnsTheInterfaceForcesByVertex) {
   SceneSettings s = read_scene_settings(casefile::CaseFile::parse(kSmallCase, "small.toml"));
+  // The cloud below is at its final radii before any growth, so its grains
+  // overlap by up to half a radius: the pull's overlap guard would stop the
+  // first step (rightly); this test checks the force bookkeeping only.
+  s.overlap_limit = 0.0;
   // Spheres resting around a pipe region (no rigid pipe: the interface stands in).
   CloudSettings cloud;
   cloud.box = s.box;

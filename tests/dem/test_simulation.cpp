@@ -1,7 +1,10 @@
 // Whole-simulation properties of the DEM core: contact history survives
 // neighbour-list rebuilds and particle removal, repeated runs are identical,
 // the energy balance closes over a deposition, and a grain that becomes
-// non-finite stops the run in that step, named.
+// non-finite stops the run in that step, named. The pull's guards
+// (Simulation::set_overlap_limit, set_tunnelled_limit): a grain fast enough
+// to press a contact deeper than the limit, two grains overlapping deeper
+// than it, and a grain that tunnelled through a wall stop the run, named.
 #include "dem_test_scenes.hpp"
 
 #include <gtest/gtest.h>
@@ -148,6 +151,116 @@ TEST(Simulation, ANonFiniteGrainStopsTheStepNamingIt) {
     const std::string what = error.what();
     EXPECT_NE(what.find("grain " + std::to_string(id) + " "), std::string::npos) << what;
     EXPECT_NE(what.find("in step " + std::to_string(step)), std::string::npos) << what;
+  }
+}
+
+// A single grain flying at a rigid wall (K_N = 2 E r, eq. 4; no gravity, no
+// damping): its deepest overlap is v sqrt(m / K_N), so at the guard's speed
+// it is the limit f r exactly. At 0.9 of that speed the grain bounces with
+// the guard on, and its deepest overlap is 0.9 f r within 1 % (dt = 2 µs,
+// some 95 steps in contact: the leapfrog's energy error (ω dt)²/8 and the
+// sampling of the peak are below 1e-3); at 1.1 the step stops before the
+// impact, naming the grain and the speed.
+std::unique_ptr<Simulation> grain_towards_wall(double speed) {
+  MaterialTable materials = testing::soil_and_wall(paper_soil(), PairProperties{});
+  ParticleStore p;
+  p.add_sphere(Vec3(0.05, 0.05, 0.011), 0.01, 0, materials);
+  p.velocity[0] = Vec3(0, 0, -speed);
+  SimulationSettings settings;
+  settings.threads = 1;
+  settings.integrator.gravity = Vec3::Zero();
+  settings.integrator.local_damping = 0.0;
+  settings.timestep = 2e-6;
+  auto sim = std::make_unique<Simulation>(std::move(p), std::move(materials), settings);
+  sim->add_boundary(std::make_unique<PlanarWall>("floor", Vec3(0, 0, 0), Vec3(0, 0, 1), 1));
+  return sim;
+}
+
+double guard_speed(double fraction) {
+  const double pi = 3.14159265358979323846;
+  return fraction * std::sqrt(3.0 / (2.0 * pi)) * std::sqrt(150e6 / 2720.0);  // the header's formula
+}
+
+TEST(Simulation, AGrainAtTheGuardSpeedWouldOverlapByTheLimit) {
+  const double limit = 0.1;
+  auto sim = grain_towards_wall(0.9 * guard_speed(limit));
+  sim->set_overlap_limit(limit);
+  double deepest = 0.0;
+  for (int n = 0; n < 400; ++n) {
+    sim->step();  // the guard does not fire below its speed
+    deepest = std::max(deepest, sim->particles().radius[0] - sim->particles().position[0].z());
+  }
+  EXPECT_GT(sim->particles().velocity[0].z(), 0.0) << "the grain bounced";
+  EXPECT_NEAR(deepest / (0.9 * limit * 0.01), 1.0, 0.01);
+}
+
+TEST(Simulation, ARunawayGrainStopsTheStepNamingIt) {
+  auto sim = grain_towards_wall(1.1 * guard_speed(0.1));
+  sim->set_overlap_limit(0.1);
+  const std::uint32_t id = sim->particles().id[0];
+  try {
+    sim->step();
+    FAIL() << "a grain above the guard's speed passed a step";
+  } catch (const std::runtime_error& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("grain " + std::to_string(id) + " "), std::string::npos) << what;
+    EXPECT_NE(what.find("m/s in step 0"), std::string::npos) << what;
+  }
+}
+
+// Two grains of 10 mm placed 1.5 mm into each other (0.15 of the radius,
+// beyond the limit 0.1): the first step's rebuild finds them, and names both;
+// at 0.05 of the radius the step runs.
+TEST(Simulation, TwoGrainsOverlappingBeyondTheLimitStopTheStepNamingThem) {
+  for (const double depth : {0.15, 0.05}) {
+    MaterialTable materials = testing::soil_and_wall(paper_soil(), PairProperties{});
+    ParticleStore p;
+    p.add_sphere(Vec3(0.05, 0.05, 0.05), 0.01, 0, materials);
+    p.add_sphere(Vec3(0.05 + 0.02 - depth * 0.01, 0.05, 0.05), 0.01, 0, materials);
+    SimulationSettings settings;
+    settings.threads = 1;
+    settings.integrator.gravity = Vec3::Zero();
+    Simulation sim(std::move(p), std::move(materials), settings);
+    sim.set_overlap_limit(0.1);
+    if (depth < 0.1) {
+      EXPECT_NO_THROW(sim.step());
+      EXPECT_NEAR(sim.largest_overlap().ratio, depth, 0.01);  // one step of the two pushing apart
+      continue;
+    }
+    try {
+      sim.step();
+      FAIL() << "grains overlapping by " << depth << " of their radius passed a step";
+    } catch (const std::runtime_error& error) {
+      const std::string what = error.what();
+      EXPECT_NE(what.find("grains " + std::to_string(sim.particles().id[0]) + " and " +
+                          std::to_string(sim.particles().id[1])),
+                std::string::npos)
+          << what;
+      EXPECT_NE(what.find("beyond the limit 0.1"), std::string::npos) << what;
+    }
+  }
+}
+
+// A grain behind a wall (its centre 2 mm past the plane) has lost its
+// contact: with the limit 0 the first step stops, naming the wall and the grain.
+TEST(Simulation, ATunnelledGrainStopsTheStepNamingTheWall) {
+  MaterialTable materials = testing::soil_and_wall(paper_soil(), PairProperties{});
+  ParticleStore p;
+  p.add_sphere(Vec3(0.05, 0.05, -0.002), 0.01, 0, materials);
+  SimulationSettings settings;
+  settings.threads = 1;
+  settings.integrator.gravity = Vec3::Zero();
+  Simulation sim(std::move(p), std::move(materials), settings);
+  sim.add_boundary(std::make_unique<PlanarWall>("floor", Vec3(0, 0, 0), Vec3(0, 0, 1), 1));
+  sim.set_tunnelled_limit(0);
+  try {
+    sim.step();
+    FAIL() << "a tunnelled grain passed a step";
+  } catch (const std::runtime_error& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("floor 1 (first: particle " + std::to_string(sim.particles().id[0]) + " is behind wall"),
+              std::string::npos)
+        << what;
   }
 }
 

@@ -9,15 +9,34 @@
 //   to the next (by exp(-c T) = 0.08 each), and after c t = 3 the energy lies
 //   within a factor 2 of exp(-c t) (the factor covers the within-cycle
 //   exchange of a mode damped at ratio 0.2; a c wrong by 2x is off by 4.5x).
+// - The quasi-static check of a mass-scaled run: a bar held at one end and
+//   pulled at the other at speed v has, quasi-statically, the velocity v x/L
+//   and the strain u/L, so kinetic/internal = (m v^2/6) / (E A u^2/(2L)) =
+//   rho L^2 v^2 / (3 E u^2), rho the inertial density. Within 2 %, at 90 %
+//   of the pull (the step that ends it clamps the face's speed): the lumped
+//   mass sums v^2 by the trapezoidal rule, +0.5 % on 10 elements; the
+//   first mode's ringing after the step in speed decays as exp(-c t / 2),
+//   below 1 % (mass scaled 1 and 100 times); the damping's drag changes the
+//   strain energy only to second order. Scaled 10^4 times the bar's first
+//   period outlasts the pull, the ratio passes the 5 % threshold and the run
+//   says so.
 #include "fe_test_support.hpp"
 
 #include <fdcosim/fe/pipe_simulation.hpp>
+#include <fdcosim/fe/results_writer.hpp>
+#include <fdcosim/fe/run_recorder.hpp>
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <iostream>
 #include <memory>
+#include <sstream>
+#include <string>
 
 namespace fdcosim::fe {
 namespace {
@@ -97,6 +116,66 @@ TEST(Energy, DampedEnergyDecaysAtTheDampingRate) {
   EXPECT_LT(energy_at_ct3, 2.0 * expected);
   // The bookkeeping closes: what is gone went into damping (1 % of the start).
   EXPECT_NEAR(simulation.solver().energies().residual() / initial, 0.0, 0.01);
+}
+
+double pulled_bar_energy_ratio(double mass_scaling, double& largest, double& pulled, std::string& printed) {
+  PipeSimulation simulation(testing::settings_from("[fe]\nmass_scaling = " + std::to_string(mass_scaling) + R"(
+[fe.pipe]
+length = 1.0
+elements_around = 8
+elements_along = 10
+[fe.supports]
+leading_end = "pulled"
+trailing_end = "axial"
+[fe.pull]
+speed = 0.075
+target_displacement = 0.015
+[fe.damping]
+ratio = 0.2
+)"));
+  const auto folder = std::filesystem::temp_directory_path() / ("fdcosim-energy-ratio-" + std::to_string(::getpid()));
+  double ratio = 0.0;
+  {
+    ResultsWriter writer(folder, simulation.model());
+    RunRecorder recorder(simulation, writer, 1e-3);
+    std::ostringstream captured;
+    std::streambuf* const cout = std::cout.rdbuf(captured.rdbuf());
+    // To 90 % of the pull: the step that ends it clamps the face's speed.
+    while (simulation.solver().time() < 0.9 * simulation.settings().pull.end_time()) {
+      simulation.advance();
+      recorder.record();
+    }
+    recorder.finish("end");
+    std::cout.rdbuf(cout);
+    printed = captured.str();
+    largest = recorder.largest_energy_ratio();
+    ratio = simulation.solver().energies().kinetic / simulation.solver().energies().internal;
+    pulled = simulation.leading_end_displacement();
+  }
+  std::filesystem::remove_all(folder);
+  return ratio;
+}
+
+TEST(Energy, KineticToInternalRatioOfAPulledBarIsTheQuasiStaticOne) {
+  for (const double scaling : {1.0, 100.0, 1e4}) {
+    double largest = 0.0, u = 0.0;
+    std::string printed;
+    const double ratio = pulled_bar_energy_ratio(scaling, largest, u, printed);
+    const double expected = 940.0 * scaling * 0.075 * 0.075 / (3.0 * 550e6 * u * u);
+    if (scaling <= 100.0) {  // 10^4: the bar's first period (0.5 s) outlasts the pull: not quasi-static
+      EXPECT_NEAR(ratio / expected, 1.0, 0.02) << "mass_scaling " << scaling;
+      // The largest is at a tenth of the pull, 81 times that at 90 % (the ratio goes as 1/u^2).
+      EXPECT_GT(largest, 40.0 * expected) << "mass_scaling " << scaling;
+    }
+    const bool warned = printed.find("warning: fe.mass_scaling") != std::string::npos;
+    EXPECT_EQ(warned, largest > RunRecorder::quasi_static_energy_ratio && scaling > 1.0) << printed;
+    if (scaling == 1e4) {
+      EXPECT_TRUE(warned) << "a ratio of " << largest << " must be warned about";
+    }
+    if (scaling == 1.0) {
+      EXPECT_LT(largest, 0.01);
+    }
+  }
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 // - A material that stiffens (4x at 1 % strain) halves the critical step:
 //   re-evaluating eq. (10)-(11) on the tangent keeps the run stable by
 //   lowering dt; without the re-evaluation the same run blows up.
+// - A non-finite node stops the step that meets it, named.
 #include "fe_test_support.hpp"
 
 #include <fdcosim/fe/pipe_simulation.hpp>
@@ -18,6 +19,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 namespace fdcosim::fe {
 namespace {
@@ -78,6 +81,22 @@ TEST(StableStep, RunAboveTheCriticalStepIsDetected) {
       EXPECT_NE(std::string(error.what()).find("unstable"), std::string::npos);
       EXPECT_LT(simulation.solver().step_count(), 1000u);  // caught early, not after overflow
     }
+  }
+}
+
+// A NaN in the state (here a velocity at one node, as a NaN interface force
+// would make) stops the step that meets it, naming the node and component.
+TEST(StableStep, ANonFiniteNodeStopsTheStepNamingIt) {
+  PipeSimulation simulation(testing::settings_from("[fe.supports]\nleading_end = \"free\"\n"));
+  std::vector<double> velocity(simulation.model().n_dofs(), 0.0);
+  velocity[3 * 5 + 1] = std::numeric_limits<double>::quiet_NaN();
+  simulation.solver().set_initial_velocity(velocity);
+  try {
+    simulation.advance();
+    FAIL() << "a NaN velocity passed a step";
+  } catch (const InstabilityError& error) {
+    EXPECT_NE(std::string(error.what()).find("node 5, component y"), std::string::npos) << error.what();
+    EXPECT_EQ(simulation.solver().step_count(), 0u);  // stopped inside the first step
   }
 }
 

@@ -10,7 +10,8 @@
 //   perimeter and cross-section of the discretised tube (with 16 straight
 //   sides: 0.64 % and 2.5 % below pi D and the annulus), for which the bar
 //   solution is exact; what remains is shear lag through the wall and the
-//   relaxation residual.
+//   relaxation residual. The same with the pipe's mass scaled 100 times
+//   (fe.mass_scaling): the static answer does not depend on the inertia.
 #include "fe_test_support.hpp"
 
 #include <fdcosim/fe/pipe_monitors.hpp>
@@ -64,9 +65,9 @@ TEST(StaticRelaxation, LocalDampingRelaxesToTheSameStretch) {
   expect_bar_stretches_by_fl_over_ea("ratio = 0.2\nlocal = 0.2\n");
 }
 
-TEST(StaticRelaxation, AxialSurfaceShearGivesLinearAxialForce) {
+void expect_axial_surface_shear_gives_linear_axial_force(const std::string& fe_keys) {
   const double tau = -4600.0;  // Pa, against the pull: about the paper's 6.4 kN peak on the full pipe
-  PipeSimulation simulation(testing::settings_from(R"(
+  PipeSimulation simulation(testing::settings_from("[fe]\n" + fe_keys + R"(
 [fe.pipe]
 length = 1.0
 elements_along = 20
@@ -93,6 +94,15 @@ ratio = 1.0
       const double exact = -tau * model.outer_perimeter * line.x_mid[s] / ea;  // N(x) / (E A)
       EXPECT_NEAR(line.axial_strain[s], exact, 0.01 * largest) << line.name << " x = " << line.x_mid[s];
     }
+}
+
+TEST(StaticRelaxation, AxialSurfaceShearGivesLinearAxialForce) { expect_axial_surface_shear_gives_linear_axial_force(""); }
+
+// Mass scaling changes the inertia of eq. (9) only: the relaxed state is the
+// same static solution, within the same 1 % (the stable step grows tenfold,
+// so does the time to relax; the steps stay about the same).
+TEST(StaticRelaxation, MassScalingRelaxesToTheSameAxialForce) {
+  expect_axial_surface_shear_gives_linear_axial_force("mass_scaling = 100.0\n");
 }
 
 }  // namespace

@@ -161,7 +161,8 @@ class StudyFile(unittest.TestCase):
         s = self.load('[study]\ncase = "case.toml"\n[[variants]]\nname = "v"\nset = { dem.soil.friction_angle = 40.0 }\n')
         self.assertEqual(s["variants"][0]["set"], {"dem.soil.friction_angle": 40.0})
         self.assertEqual(s["seeds"], [1])
-        self.assertEqual(s["reference"], {"name": "reference", "set": {}})
+        self.assertEqual((s["reference"]["name"], s["reference"]["set"]), ("reference", {}))
+        self.assertEqual(s["reference"]["case_file"], s["case_file"])  # no case of its own: the study's
 
     def test_a_variant_equal_to_the_reference_shares_its_runs(self):
         s = self.load('[study]\ncase = "case.toml"\n[reference]\nname = "serial"\nset = { "coupling.scheme" = "serial" }\n'
@@ -170,6 +171,20 @@ class StudyFile(unittest.TestCase):
         runs = study.plan_runs(s, os.path.join(self.dir.name, "out"))
         self.assertEqual(len(runs), 2)
         self.assertIs(s["variants"][0]["runs"][0], s["reference"]["runs"][0])
+
+    def test_a_variant_of_another_case_runs_that_case_and_shares_no_runs(self):
+        os.makedirs(os.path.join(self.dir.name, "other"))
+        with open(os.path.join(self.dir.name, "other", "case.toml"), "w") as fh:
+            fh.write("[case]\nname = \"y\"\n")
+        s = self.load('[study]\ncase = "case.toml"\n[reference]\nname = "fine"\ncase = "other"\n'
+                      '[[variants]]\nname = "coarse"\n')
+        runs = study.plan_runs(s, os.path.join(self.dir.name, "out"))
+        self.assertEqual([r["case_file"] for r in runs],
+                         [os.path.join(self.dir.name, "other", "case.toml"), os.path.join(self.dir.name, "case.toml")])
+        self.assertNotEqual(runs[0]["inputs_hash"], runs[1]["inputs_hash"])  # the same --set, another case
+        self.assertIn('reference.case = "elsewhere": expected a case folder',
+                      self.error('[study]\ncase = "case.toml"\n[reference]\ncase = "elsewhere"\n'
+                                 '[[variants]]\nname = "v"\n'))
 
     def test_an_unknown_key_is_named_with_its_value_and_what_was_expected(self):
         message = self.error('[study]\ncase = "case.toml"\nsedes = [1, 2]\n[[variants]]\nname = "v"\n')

@@ -86,6 +86,8 @@ class Boundary {
   /// Particles found behind the boundary (tunnelled through it) so far: they
   /// are reported, never silently lost.
   virtual std::size_t n_tunnelled() const { return 0; }
+  /// The first of them, in words (the grain, where, the step); "" if none.
+  virtual std::string first_tunnelling() const { return {}; }
 
   /// Bytes held (candidates, history), for the memory figure of the bench.
   virtual std::size_t memory_bytes() const { return 0; }

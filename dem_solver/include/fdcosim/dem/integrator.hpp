@@ -16,14 +16,24 @@ struct IntegratorSettings {
   double local_damping = 0.2;  ///< λ
 };
 
+/// What a pass of the integrator measured over its slots.
+struct IntegrationExtremes {
+  /// The largest squared distance of a new position from reference_position
+  /// (the Verlet criterion), infinite for a non-finite position; 0 without it.
+  double max_displacement2 = 0.0;
+  /// The largest squared translational speed after the step, m²/s² (the
+  /// runaway-grain guard, Simulation::set_overlap_limit).
+  double max_speed2 = 0.0;
+};
+
 /// Advances slots [begin, end) by one step. When `energy` is non-null, adds
 /// the damping loss, the gravity work and the kinetic energy (half-step
 /// velocities) of these slots to it (see energy.hpp). With
 /// `reference_position` (indexed by slot, e.g. the positions at the last
-/// neighbour rebuild) it returns the largest squared distance of a new
-/// position from it, computed in the same pass so that the positions are not
-/// read from memory twice (the Verlet criterion); else 0.
-double integrate_leapfrog(ParticleStore& particles, std::size_t begin, std::size_t end, double dt,
+/// neighbour rebuild) it measures the largest squared distance of a new
+/// position from it, in the same pass so that the positions are not read
+/// from memory twice; the largest speed always.
+IntegrationExtremes integrate_leapfrog(ParticleStore& particles, std::size_t begin, std::size_t end, double dt,
                           const IntegratorSettings& settings, EnergyLedger* energy,
                           const Vec3* reference_position = nullptr);
 

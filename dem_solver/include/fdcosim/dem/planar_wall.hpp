@@ -43,6 +43,7 @@ class PlanarWall : public Boundary {
   Vec3 force() const override { return force_; }
   std::size_t n_contacts() const override { return n_contacts_; }
   std::size_t n_tunnelled() const override { return n_tunnelled_; }
+  std::string first_tunnelling() const override { return first_tunnelling_; }
   std::size_t memory_bytes() const override;
 
   const Vec3& point() const { return point_; }
@@ -84,6 +85,7 @@ class PlanarWall : public Boundary {
   std::size_t n_contacts_ = 0;
   std::size_t n_tunnelled_ = 0;
   bool tunnel_reported_ = false;
+  std::string first_tunnelling_;
   std::optional<WallMembrane> membrane_;
   std::array<int, 2> in_plane_axes_{0, 1};
 };

@@ -18,7 +18,7 @@
 // stiffness_ratio, friction_angle, stiffness; [dem.box] size, surcharge,
 // servo_gain, servo_max_speed; [dem.pipe] radius, centre, n_around, n_along;
 // [dem.packing] file, porosity, loose_porosity, seed and the stage
-// settings; [dem.shell] thickness, psd (a zoned packing); [dem.pull] speed, displacement, side_walls; [dem.output] record_interval,
+// settings; [dem.shell] thickness, psd (a zoned packing); [dem.pull] speed, displacement, side_walls, overlap_limit, tunnelled_limit; [dem.output] record_interval,
 // snapshots, snapshots_at. cases/deposition/README.md and cases/rigid_pipe/README.md list
 // every key with its default and source.
 #pragma once
@@ -82,6 +82,10 @@ struct SceneSettings {
   /// Coupled pull-out: the y side walls hold, from the pull's start, the
   /// stress they carry then instead of their position ([dem.pull] side_walls).
   bool stress_controlled_sides = false;
+  /// The pull's guards (Simulation::set_overlap_limit, set_tunnelled_limit):
+  /// [dem.pull] overlap_limit and tunnelled_limit.
+  double overlap_limit = 0.1;
+  std::size_t tunnelled_limit = 0;
   double record_interval = 1e-3;    ///< s between two rows of the series
   bool snapshots = true;
   /// Leading-end displacements (m) at which the coupled pull-out writes a
@@ -121,6 +125,10 @@ Packing packing_of(const SceneModel& model);
 /// Generates the packing (staged, around the rigid pipe if any), writing
 /// packing.h5, packing.csv, state.h5 and stages.csv into out_dir; returns
 /// the model in its final state. `log` receives one line per stage.
+/// Arms the guards of a pull (the coupled pull-out, the rigid-pipe scene's
+/// pull) from [dem.pull] overlap_limit and tunnelled_limit.
+void apply_pull_guards(const SceneSettings& settings, Simulation& simulation);
+
 SceneModel generate_scene_packing(const SceneSettings& settings, const std::filesystem::path& out_dir,
                                   const std::function<void(const std::string&)>& log);
 

@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -113,6 +114,28 @@ class Simulation {
   MaterialTable& materials() { return materials_; }
   const SimulationSettings& settings() const { return settings_; }
   void set_gravity(const Vec3& gravity) { settings_.integrator.gravity = gravity; }
+
+  // ---- guards: a run that goes wrong stops with a diagnosis (docs/stability.md) ----
+  /// With a limit f > 0 the step stops (std::runtime_error naming the grains)
+  /// when, at a neighbour rebuild, two grains overlap by more than f times
+  /// the smaller radius, or when a grain moves fast enough that meeting a
+  /// rigid wall it would overlap by more than f r: ½ m v² > ½ (2 E r)(f r)²,
+  /// i.e. v > f sqrt(3 / (2π)) sqrt(E / ρ) (eq. 4's K_N = 2 E r,
+  /// m = 4/3 π r³ ρ). A linear contact that deep has lost its meaning: sand
+  /// at 10-100 kPa overlaps by 4 σ / E ≈ 1e-4-1e-3 of the radius. 0: off
+  /// (the default; the coupled and rigid-pipe pulls set 0.1).
+  void set_overlap_limit(double fraction);
+  double overlap_limit() const { return overlap_limit_; }
+  /// The run stops when more grains than `limit` have tunnelled through a
+  /// boundary (Boundary::n_tunnelled: a grain found behind a wall or across
+  /// the pipe surface, whose contact is lost). Default: no limit.
+  void set_tunnelled_limit(std::size_t limit) { tunnelled_limit_ = limit; }
+  /// The largest sphere–sphere overlap over the smaller radius now, and the two grain ids.
+  struct LargestOverlap {
+    double ratio = 0.0, overlap = 0.0;
+    std::uint64_t id1 = 0, id2 = 0;
+  };
+  LargestOverlap largest_overlap() const;
   void set_local_damping(double damping) { settings_.integrator.local_damping = damping; }
 
   /// Energy bookkeeping (only when settings.track_energy).
@@ -153,6 +176,10 @@ class Simulation {
   /// Throws, naming the grain, when the step left a grain's position,
   /// velocity or force non-finite (within the step that did it).
   void stop_on_non_finite_state() const;
+  /// The guards of set_overlap_limit and set_tunnelled_limit.
+  void stop_on_runaway_grain() const;
+  void stop_on_deep_overlap() const;
+  void stop_on_tunnelling() const;
   void integrate(EnergyLedger* energy);
 
   ParticleStore particles_;
@@ -181,7 +208,11 @@ class Simulation {
     EnergyLedger energy;
     std::size_t n_contacts = 0;
     double max_displacement2 = 0.0;  ///< since the last rebuild, this range
+    double max_speed2 = 0.0;         ///< after the last step, this range
   };
+  double overlap_limit_ = 0.0;
+  double runaway_speed2_ = std::numeric_limits<double>::infinity();  // from overlap_limit_ and the materials
+  std::size_t tunnelled_limit_ = std::numeric_limits<std::size_t>::max();
   std::vector<ThreadScratch> scratch_;
   bool energy_initial_pending_ = false;
   // per material: 2E (eq. 4); per material pair: properties and tan μ, for the kernel

@@ -142,6 +142,7 @@ class TriangleSurface : public Boundary {
   Vec3 force() const override { return total_force(); }
   std::size_t n_contacts() const override { return contacts_.size(); }
   std::size_t n_tunnelled() const override { return n_tunnel_events_; }
+  std::string first_tunnelling() const override;
   std::size_t memory_bytes() const override;
 
   /// The same without a Simulation (tests): candidates are the particles

@@ -2,7 +2,7 @@
 // default, range and meaning declared once (in src/fe_case.cpp). Only this
 // reader and the material registry touch the case file.
 //
-// [fe]                       degree, incompatible_modes, density, finite_strain
+// [fe]                       degree, incompatible_modes, density, mass_scaling, finite_strain
 // [fe.pipe]                  geometry and mesh (paper section 3.1)
 // [fe.material]              law = "linear_elastic" | "kondner" and its parameters
 // [fe.damping]               ratio (paper Table 2: 0.2), reference_frequency, local
@@ -75,6 +75,12 @@ struct OutputSettings {
 struct FeSettings {
   PipeGeometry pipe;
   double density = 940.0;
+  // Mass scaling for quasi-static runs: the inertia of eq. (9) is that of
+  // density * mass_scaling, the weight that of density. The stable step of
+  // eq. (10) grows by sqrt(mass_scaling); the kinetic-to-internal energy
+  // ratio (results, report) says whether the run stayed quasi-static.
+  double mass_scaling = 1.0;
+  double inertial_density() const { return density * mass_scaling; }
   Kinematics kinematics = Kinematics::small_strain;
   std::unique_ptr<Material> material;
   DampingSettings damping;

@@ -29,6 +29,9 @@ class PipeLoading {
   double leading_end_displacement(const std::vector<double>& displacement) const;
   /// True once ramps and the pull have reached their final values.
   bool loading_complete(double time) const;
+  /// How far the loading has come at `time`, 0 to 1: the pull's displacement
+  /// over its target for a pulled leading end, else the loads' ramp factor.
+  double applied_fraction(double time) const;
 
  private:
   const PipeModel& model_;

@@ -8,7 +8,8 @@
 //       averaged over the second half of the hold before the pull starts —
 //       the initial pressures of the paper's Table 3 are computed from them)
 //   /series/{time, leading_end_displacement, pull_force, gauge_strain,
-//            kinetic_energy, out_of_balance, time_step}   (one value per sample)
+//            kinetic_energy, internal_energy, out_of_balance, time_step}
+//       (one value per sample; the energies in J, internal = the work of f_int)
 //   /profiles/NNNN/<line>/{x, ux, uy, uz, x_mid, axial_strain}
 //       attributes of NNNN: time, leading_end_displacement, label
 //       lines: springline, upper_haunch, crown, springline_negative_y, invert, lower_haunch
@@ -31,7 +32,8 @@ namespace fdcosim::fe {
 class H5File;
 
 struct SeriesSample {
-  double time, leading_end_displacement, pull_force, gauge_strain, kinetic_energy, out_of_balance, time_step;
+  double time, leading_end_displacement, pull_force, gauge_strain, kinetic_energy, internal_energy, out_of_balance,
+      time_step;
 };
 
 class ResultsWriter {

@@ -16,7 +16,21 @@ class RunRecorder {
   /// Call after every step (or coupling step).
   void record();
   /// The last sample and a snapshot labelled `label`; flushes the file.
-  void finish(const std::string& label);
+  /// Warns (stdout) if the run was mass-scaled and its energy ratio passed
+  /// quasi_static_energy_ratio, unless it `relaxed` to a static state (which
+  /// does not depend on the mass).
+  void finish(const std::string& label, bool relaxed = false);
+
+  /// The largest kinetic-to-internal energy ratio of the samples taken once
+  /// a tenth of the loading is applied (before, the internal energy is near
+  /// zero and the ratio means nothing), and when: the quasi-static check of
+  /// a mass-scaled run. 0 before such a sample.
+  double largest_energy_ratio() const { return largest_energy_ratio_; }
+  double largest_energy_ratio_time() const { return largest_energy_ratio_time_; }
+
+  /// Above this ratio a mass-scaled run is not quasi-static: the inertia it
+  /// added carries a force comparable with the load.
+  static constexpr double quasi_static_energy_ratio = 0.05;
 
  private:
   void sample();
@@ -26,6 +40,7 @@ class RunRecorder {
   double sample_interval_;
   double next_sample_time_ = 0.0;
   std::vector<double> pending_profiles_;  // displacements not reached yet, ascending
+  double largest_energy_ratio_ = 0.0, largest_energy_ratio_time_ = 0.0;
 };
 
 /// "@progress step=... n_steps=... time=... end_time=... pull_displacement=... pull_force=..."
