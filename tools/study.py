@@ -759,6 +759,18 @@ def stat_dict(stat):
     return {"mean": mean, "spread": spread, "n": n}
 
 
+def failure_of(run):
+    """Why a run failed, in the words of its launcher's log: the last line
+    that names an error (the launcher quotes the failing process's message),
+    or None if the log names none."""
+    try:
+        with open(os.path.join(run["folder"], LAUNCHER_LOG), errors="replace") as fh:
+            lines = [l.strip() for l in fh if "error" in l.lower()]
+    except FileNotFoundError:
+        return None
+    return lines[-1] if lines else None
+
+
 def write_json(out, study, result, failed):
     kind = analysis.spread_kind(len(study["seeds"]))
     doc = {
@@ -772,7 +784,8 @@ def write_json(out, study, result, failed):
         "reference": study["reference"]["name"],
         "variants": [],
         "pareto": result["pareto"], "cheapest_within": result["cheapest"],
-        "failed_runs": [{"variant": r["variant"], "seed": r["seed"], "folder": r["folder"]} for r in failed],
+        "failed_runs": [{"variant": r["variant"], "seed": r["seed"], "folder": r["folder"], "error": failure_of(r)}
+                        for r in failed],
         "curve_grid_displacement_m": result["grid"],
     }
     for row in result["rows"]:
@@ -950,7 +963,8 @@ def write_markdown(out, study, result, failed):
               (", ".join(result["pareto"]) or "-"), "", "![pareto](pareto.png)", "", "![curves](curves.png)", ""]
     if failed:
         lines += ["Failed runs (rerun the study to retry them):", ""]
-        lines += ["- %s, seed %d: `%s`" % (r["variant"], r["seed"], os.path.join(r["folder"], LAUNCHER_LOG))
+        lines += ["- %s, seed %d: `%s`%s" % (r["variant"], r["seed"], os.path.join(r["folder"], LAUNCHER_LOG),
+                                             "" if failure_of(r) is None else ": " + failure_of(r))
                   for r in failed]
         lines += [""]
     with open(os.path.join(out, "study.md"), "w") as fh:

@@ -264,8 +264,10 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
   s.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024, "OpenMP threads (0: the OpenMP default)"));
   s.local_damping = dem.number("local_damping", s.local_damping, cf::between(0.0, 0.99),
                                "YADE's local non-viscous damping (0.2)");
-  s.timestep_safety = dem.number("timestep_safety", s.timestep_safety, cf::between(1e-3, 1.0),
-                                 "fraction of the p-wave / contact stable step");
+  s.timestep_safety = dem.number("timestep_safety", s.timestep_safety, cf::between(1e-3, 2.0),
+                                 "fraction of the smaller of the p-wave step r / sqrt(E / rho) and the contact "
+                                 "step sqrt(m / (2 E r)) (default 0.5; above 1 only to find where it breaks, "
+                                 "cases/hard)");
   if (const auto soil = dem.optional_section("soil")) {
     const bool has_psd = soil->has("psd");
     std::vector<ParticleSizeDistribution::Row> psd;
