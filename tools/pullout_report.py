@@ -591,6 +591,28 @@ def load_comparison(results):
                      "strain": float(series["strain"][i])}}
 
 
+def pipe_normal_force(results, peak_time):
+    """The sum of the grains' contact normal forces on the pipe (the DEM's
+    dem_interface.csv, column normal_force_sum) when the pull starts (its
+    leading end first moves), at the time of the peak pull force, and its
+    largest over the pull: with Coulomb friction at the interface (eq. 5) the
+    pull force is at most tan(friction angle) times it, so it tells a larger
+    force from more friction or from more pressure. None without the file."""
+    path = os.path.join(results, "dem_interface.csv")
+    if not os.path.isfile(path):
+        return None
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    if data.size < 2 or "normal_force_sum" not in data.dtype.names:
+        return None
+    moving = np.nonzero(data["leading_end_displacement"] > 1e-7)[0]
+    start = int(moving[0]) if moving.size else 0
+    at_peak = int(np.argmin(np.abs(data["time"] - peak_time)))
+    pulled = data["normal_force_sum"][start:]
+    return {"pull_start": float(data["normal_force_sum"][start]), "at_peak": float(data["normal_force_sum"][at_peak]),
+            "largest_during_pull": float(pulled.max()), "pull_start_time_s": float(data["time"][start]),
+            "peak_time_s": float(data["time"][at_peak])}
+
+
 def case_of(results):
     """The case file the run wrote into its results folder (with its --set
     overrides), as a dict; {} when there is none."""
@@ -696,6 +718,9 @@ def write_report(results, case_name, wall_time, compare=()):
     soil_lines, soil = write_soil_figures(results, run, plots, series)
     if soil:
         summary["soil"] = soil
+    normal = pipe_normal_force(results, float(series["time"][i]))
+    if normal:
+        summary["normal_force_on_pipe_N"] = normal
     expected = expected_error_of(results)
     summary["expected_error"] = expected
     inertial = interface_inertial_number(case_of(results), run, pressures)
@@ -726,6 +751,12 @@ def write_report(results, case_name, wall_time, compare=()):
             front_mid["at_leading_displacement_m"] * 1e3,
             paper.PAPER_FRONT_STRAIN_14MM / paper.PAPER_MID_STRAIN_14MM, front_mid["ratio"]))
     lines += ["", expected_error_line(expected)]
+    if normal:
+        lines += ["", "Normal force of the grains on the pipe (the sum over its contacts): %.2f kN when the pull "
+                  "starts, %.2f kN at the peak (largest %.2f kN); the peak pull force is %.2f times it, against "
+                  "tan(interface friction) at full slip (eq. 5)." % (
+                      normal["pull_start"] / 1e3, normal["at_peak"] / 1e3, normal["largest_during_pull"] / 1e3,
+                      peak["force_N"] / normal["at_peak"] if normal["at_peak"] else float("nan"))]
     if inertial:
         lines += ["", "Inertial number of the pull at the pipe's surface, v √(ρ/p) = %.2g (v = %.3g m/s, p = %.1f "
                   "kPa the mean initial pressure): %s (GDR MiDi: quasi-static below 1e-3; a faster pull or heavier "

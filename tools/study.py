@@ -452,6 +452,10 @@ def headline_of(summary):
     """The headline numbers of a summary.json, flat: the HEADLINE ones and
     the initial pressures as initial_pressure_<zone>_<location>_Pa."""
     h = {k: summary.get(k) for k, _, _, _ in HEADLINE if k in summary}
+    normal = summary.get("normal_force_on_pipe_N") or {}
+    for when in ("pull_start", "at_peak"):
+        if when in normal:
+            h["pipe_normal_force_%s_N" % when] = normal[when]
     if summary.get("front_to_mid_strain"):
         h["front_mid_strain_ratio"] = summary["front_to_mid_strain"].get("ratio")
     for zone, values in (summary.get("initial_pressures_Pa") or {}).items():
@@ -963,9 +967,10 @@ def write_markdown(out, study, result, failed):
               (", ".join(result["pareto"]) or "-"), "", "![pareto](pareto.png)", "", "![curves](curves.png)", ""]
     if failed:
         lines += ["Failed runs (rerun the study to retry them):", ""]
-        lines += ["- %s, seed %d: `%s`%s" % (r["variant"], r["seed"], os.path.join(r["folder"], LAUNCHER_LOG),
-                                             "" if failure_of(r) is None else ": " + failure_of(r))
-                  for r in failed]
+        for r in failed:
+            error = failure_of(r)
+            lines.append("- %s, seed %d: `%s`%s" % (r["variant"], r["seed"], os.path.join(r["folder"], LAUNCHER_LOG),
+                                                    "" if error is None else ": " + error))
         lines += [""]
     with open(os.path.join(out, "study.md"), "w") as fh:
         fh.write("\n".join(lines) + "\n")

@@ -37,6 +37,17 @@ import numpy as np
 POINTS_MM = [0.1, 0.5, 1.0, 2.0, 5.0]
 
 
+def decorate_relative(ax, ylabel, title, fontsize, ncol=1):
+    """A panel of relative differences: the +-10 % criterion dashed, zero, labels."""
+    for y in (-10, 10):
+        ax.axhline(y, color="r", lw=0.8, ls="--")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=fontsize, ncol=ncol)
+
+
 def read(path):
     with open(path) as fh:
         lines = [l for l in fh if not l.startswith("#")]
@@ -235,13 +246,7 @@ def main():
             rel, se = ens["mean_rel"], ens["mean_rel_se"]
             ax3.fill_between(g, 100 * (rel - 2 * se), 100 * (rel + 2 * se), color="C3", alpha=0.2)
             ax3.plot(g, 100 * rel, "C3-", lw=1.5, label="YADE mean against fdcosim mean (band: 2 SE)")
-            for y in (-10, 10):
-                ax3.axhline(y, color="r", lw=0.8, ls="--")
-            ax3.axhline(0, color="k", lw=0.5)
-            ax3.set_ylabel("relative difference, %")
-            ax3.set_title("ensembles", fontsize=9)
-            ax3.grid(alpha=0.3)
-            ax3.legend(fontsize=7)
+            decorate_relative(ax3, "relative difference, %", "ensembles", fontsize=7)
         if pairs:
             ax4 = axes[-1]
             g = 1e3 * pairs["grid"]
@@ -250,13 +255,8 @@ def main():
             m, se = pairs["mean"], pairs["se"]
             ax4.fill_between(g, 100 * (m - 2 * se), 100 * (m + 2 * se), color="k", alpha=0.15)
             ax4.plot(g, 100 * m, "k-", lw=1.8, label="mean over %d packings (band: 2 SE)" % len(pairs["rel"]))
-            for y in (-10, 10):
-                ax4.axhline(y, color="r", lw=0.8, ls="--")
-            ax4.axhline(0, color="k", lw=0.5)
-            ax4.set_ylabel("(YADE - fdcosim) / fdcosim, %")
-            ax4.set_title("packings (seeds), each with its YADE twin", fontsize=9)
-            ax4.grid(alpha=0.3)
-            ax4.legend(fontsize=6, ncol=2)
+            decorate_relative(ax4, "(YADE - fdcosim) / fdcosim, %", "packings (seeds), each with its YADE twin",
+                              fontsize=6, ncol=2)
         axes[-1].set_xlabel("pipe displacement, mm")
         fig.tight_layout()
         fig.savefig(a.plot, dpi=120)

@@ -104,10 +104,25 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     SnapshotSchedule snapshot_schedule(settings.snapshots_at);
     const LeadingEnd leading_end(start.vertex_coordinates);
     double leading_end_displacement = 0.0;
-    bool sides_held = false;
+    bool walls_held = false;
+    if (settings.front_opening_radius > 0.0) {
+      // About the pipe's axis as the FE places it (the mean y, z of its surface's vertices).
+      const std::vector<double>& v = start.vertex_coordinates;
+      double y = 0.0, z = 0.0;
+      for (std::size_t k = 0; k < v.size(); k += 3) {
+        y += v[k + 1];
+        z += v[k + 2];
+      }
+      const double n_vertices = double(v.size() / 3);
+      PlanarWall& front = soil.box().wall(2);
+      front.set_opening(Vec3(front.point().x(), y / n_vertices, z / n_vertices), settings.front_opening_radius);
+      std::cout << "front wall: an opening of radius " << settings.front_opening_radius << " m about y = "
+                << y / n_vertices << ", z = " << z / n_vertices << " m" << std::endl;
+    }
     TimeSeries series(results / "dem_interface.csv", results / "dem_interface.h5",
                       {"time", "force_x", "force_y", "force_z", "n_contacts", "normal_force_sum", "top_stress",
-                       "side_stress_y_min", "side_stress_y_max", "tunnelled", "leading_end_displacement"});
+                       "side_stress_y_min", "side_stress_y_max", "front_stress", "tunnelled",
+                       "leading_end_displacement"});
     const auto record_every = std::max<std::uint64_t>(1, std::uint64_t(settings.record_interval / link.dt()));
     double t = 0.0;
     for (std::uint64_t n = 0; n < link.n_steps(); ++n) {
@@ -125,12 +140,18 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
       link.send_forces(n, t, forces);
       t += link.dt();
       leading_end_displacement = leading_end.displacement(p.positions.data());
-      if (settings.stress_controlled_sides && !sides_held &&
+      if ((settings.stress_controlled_sides || settings.stress_controlled_front) && !walls_held &&
           leading_end_displacement > SnapshotSchedule::kPullStartThreshold) {
-        const std::array<double, 2> held = soil.box().hold_side_stresses();
-        sides_held = true;
-        std::cout << "pull started at t = " << t << " s: side walls now hold " << held[0] << " Pa (y-) and "
-                  << held[1] << " Pa (y+)" << std::endl;
+        walls_held = true;
+        if (settings.stress_controlled_sides) {
+          const std::array<double, 2> held = soil.box().hold_side_stresses();
+          std::cout << "pull started at t = " << t << " s: side walls now hold " << held[0] << " Pa (y-) and "
+                    << held[1] << " Pa (y+)" << std::endl;
+        }
+        if (settings.stress_controlled_front) {
+          std::cout << "pull started at t = " << t << " s: the front wall now holds "
+                    << soil.box().hold_front_stress() << " Pa" << std::endl;
+        }
       }
       if (const std::string reason = snapshot_schedule.after_step(leading_end_displacement);
           settings.snapshots && !reason.empty()) {
@@ -144,7 +165,8 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
         for (const SurfaceContact& c : soil.interface().contacts()) normal_sum += c.normal_force;
         const std::array<double, 2> sides = soil.box().side_stresses();
         series.record({t, f.x(), f.y(), f.z(), double(soil.interface().n_contacts()), normal_sum,
-                       soil.box().top_stress(), sides[0], sides[1], double(soil.interface().n_tunnelled()),
+                       soil.box().top_stress(), sides[0], sides[1], soil.box().front_stress(),
+                       double(soil.interface().n_tunnelled()),
                        leading_end_displacement});
       }
     }

@@ -17,19 +17,24 @@ BoxScene::BoxScene(Simulation& simulation, const BoxSceneSettings& settings)
         &simulation.add_boundary(std::make_unique<PlanarWall>(name, point, normal, m)));
   };
   walls_[0] = add("bottom", lower, Vec3::UnitZ());
+  // A servo wall held in place (speed 0) until hold_side_stresses() or hold_front_stress().
+  auto add_servo = [&](const char* name, const Vec3& point, const Vec3& normal, double area) {
+    auto* wall = static_cast<ServoWall*>(&simulation.add_boundary(
+        std::make_unique<ServoWall>(name, point, normal, m, area, settings.side_servo)));
+    wall->drive(0.0);
+    return wall;
+  };
+  side_servo_ = settings.side_servo;
   walls_[1] = add("x_min", lower, Vec3::UnitX());
-  walls_[2] = add("x_max", upper, -Vec3::UnitX());
+  if (settings.stress_controlled_front) {
+    servo_front_ = add_servo("x_max", upper, -Vec3::UnitX(), (b.upper[1] - b.lower[1]) * (b.upper[2] - b.lower[2]));
+    walls_[2] = servo_front_;
+  } else {
+    walls_[2] = add("x_max", upper, -Vec3::UnitX());
+  }
   if (settings.stress_controlled_sides) {
-    // Held in place (speed 0) until hold_side_stresses().
     const double area = (b.upper[0] - b.lower[0]) * (b.upper[2] - b.lower[2]);
-    auto add_servo = [&](const char* name, const Vec3& point, const Vec3& normal) {
-      auto* wall = static_cast<ServoWall*>(&simulation.add_boundary(
-          std::make_unique<ServoWall>(name, point, normal, m, area, settings.side_servo)));
-      wall->drive(0.0);
-      return wall;
-    };
-    servo_sides_ = {add_servo("y_min", lower, Vec3::UnitY()), add_servo("y_max", upper, -Vec3::UnitY())};
-    side_servo_ = settings.side_servo;
+    servo_sides_ = {add_servo("y_min", lower, Vec3::UnitY(), area), add_servo("y_max", upper, -Vec3::UnitY(), area)};
     walls_[3] = servo_sides_[0];
     walls_[4] = servo_sides_[1];
   } else {
@@ -63,24 +68,35 @@ double BoxScene::side_area() const {
   return (b.upper[0] - b.lower[0]) * (b.upper[2] - b.lower[2]);
 }
 
+double BoxScene::end_area() const {
+  const Box b = box();
+  return (b.upper[1] - b.lower[1]) * (b.upper[2] - b.lower[2]);
+}
+
+double BoxScene::hold_stress(ServoWall& wall, double area) {
+  wall.set_area(area);  // the stress it holds is the one side_stresses() / front_stress() report
+  StressServoSettings held = side_servo_;
+  held.target_stress = wall.normal_force() / area;
+  wall.control_stress(held);
+  return held.target_stress;
+}
+
 std::array<double, 2> BoxScene::hold_side_stresses() {
   if (servo_sides_[0] == nullptr) throw std::logic_error("hold_side_stresses: the side walls are not servo walls");
-  const std::array<double, 2> now = side_stresses();
-  std::array<double, 2> targets{};
-  for (int k = 0; k < 2; ++k) {
-    servo_sides_[k]->set_area(side_area());  // the stress it holds is the one side_stresses() reports
-    StressServoSettings held = side_servo_;
-    held.target_stress = now[k];
-    servo_sides_[k]->control_stress(held);
-    targets[k] = held.target_stress;
-  }
-  return targets;
+  return {hold_stress(*servo_sides_[0], side_area()), hold_stress(*servo_sides_[1], side_area())};
+}
+
+double BoxScene::hold_front_stress() {
+  if (servo_front_ == nullptr) throw std::logic_error("hold_front_stress: the front wall is not a servo wall");
+  return hold_stress(*servo_front_, end_area());
 }
 
 std::array<double, 2> BoxScene::side_stresses() const {
   const double area = side_area();
   return {walls_[3]->normal_force() / area, walls_[4]->normal_force() / area};
 }
+
+double BoxScene::front_stress() const { return walls_[2]->normal_force() / end_area(); }
 
 Box BoxScene::box() const {
   Box b = initial_box_;

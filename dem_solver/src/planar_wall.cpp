@@ -36,6 +36,14 @@ void PlanarWall::make_flexible(std::array<double, 2> lower, std::array<double, 2
   membrane_.emplace(lower, upper, spacing);
 }
 
+void PlanarWall::set_opening(const Vec3& centre, double radius) {
+  if (!(radius > 0.0)) throw std::invalid_argument("PlanarWall '" + name_ + "': an opening needs a radius > 0");
+  if (membrane_) throw std::invalid_argument("PlanarWall '" + name_ + "': a flexible wall cannot have an opening");
+  const Vec3 offset = centre - point_;
+  opening_offset_ = offset - offset.dot(normal_) * normal_;
+  opening_radius_ = radius;
+}
+
 double PlanarWall::displacement_since_rebuild() const {
   const double plane_shift = (point_ - point_at_rebuild_).dot(normal_);
   return membrane_ ? membrane_->max_node_motion(plane_shift) : std::abs(plane_shift);
@@ -120,7 +128,22 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
       offset = membrane_->offset_at(weights);
       surface_velocity += membrane_->speed_at(weights) * normal_;
     }
-    const double distance = (particles.position[i] - point_).dot(normal_) - offset;
+    double distance = (particles.position[i] - point_).dot(normal_) - offset;
+    Vec3 contact_normal = normal_;
+    bool at_rim = false;
+    if (opening_radius_ > 0.0) {
+      // The foot of the centre in the opening: the nearest solid point is on
+      // the rim (a centre on the axis touches nothing).
+      const Vec3 from_centre = particles.position[i] - point_ - opening_offset_;
+      const Vec3 in_plane = from_centre - from_centre.dot(normal_) * normal_;
+      const double rho = in_plane.norm();
+      if (rho < opening_radius_) {
+        at_rim = true;
+        const Vec3 to_centre = rho > 0.0 ? Vec3(from_centre - (opening_radius_ / rho) * in_plane) : Vec3(r * normal_);
+        distance = rho > 0.0 ? to_centre.norm() : 2.0 * r;
+        contact_normal = to_centre / to_centre.norm();
+      }
+    }
     ContactHistory& h = history_[k];
     const double overlap = r - distance;  // eq. 1 with the wall as body 1
     const PairProperties& pair = materials.pair(particles.material[i], material_);
@@ -129,7 +152,7 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
                                        r, wall_young);
     };
     auto kinematics = [&]() {
-      return sphere_boundary_kinematics(normal_, normal_, overlap, r, particles.velocity[i],
+      return sphere_boundary_kinematics(contact_normal, contact_normal, overlap, r, particles.velocity[i],
                                         particles.angular_velocity[i], surface_velocity, Vec3::Zero(),
                                         context.dt);
     };
@@ -144,7 +167,7 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
       }
       continue;
     }
-    if (distance < 0.0) {
+    if (distance < 0.0 && !at_rim) {
       ++n_tunnelled_;
       if (!tunnel_reported_) {
         std::ostringstream first;
@@ -162,7 +185,7 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
     const ContactResponse response = evaluate_contact<Rolling, Twisting>(kin, stiffness, h);
     const double arm = r - 0.5 * overlap;
     particles.force[i] -= response.force_on_1;
-    particles.torque[i] += arm * normal_.cross(response.force_on_1) + response.couple_on_2;
+    particles.torque[i] += arm * contact_normal.cross(response.force_on_1) + response.couple_on_2;
     force_ += response.force_on_1;
     if (membrane_) {
       membrane_->deposit(weights, -response.force_on_1.dot(normal_), stiffness.normal,

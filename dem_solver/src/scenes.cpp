@@ -363,6 +363,31 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
                    "the two side walls across the pipe during the coupled pull: fixed in place (paper 3.1), or "
                    "holding the normal stress they carry when the pull starts, as soil beyond them would") ==
         "stress";
+    s.stress_controlled_front =
+        pull->text("front_wall", "fixed", {"fixed", "stress"},
+                   "the front wall, which the pipe is pulled out through, during the coupled pull: fixed in place "
+                   "(paper 3.1), or holding the normal stress it carries when the pull starts, as soil beyond it "
+                   "would") == "stress";
+    // Below the pipe's radius plus the smallest grain's diameter, no grain
+    // can pass between the rim and the pipe and leave the box.
+    double smallest = ParticleSizeDistribution(s.psd).min_diameter();
+    if (s.shell) smallest = std::min(smallest, ParticleSizeDistribution(s.shell->psd).min_diameter());
+    s.front_opening_radius = pull->number(
+        "front_opening_radius", 0.0, cf::non_negative(),
+        "radius of an opening in the front wall about the pipe's axis, which the pipe leaves the box through as in "
+        "the laboratory, m (0: a closed wall, paper 3.1)");
+    if (s.front_opening_radius != 0.0 &&
+        !(s.front_opening_radius > s.pipe_radius && s.front_opening_radius < s.pipe_radius + smallest)) {
+      std::ostringstream expected;
+      expected << "expected 0 (a closed wall) or a radius between the pipe's, " << s.pipe_radius
+               << " m, and that plus the smallest grain's diameter, " << s.pipe_radius + smallest
+               << " m (no grain can then leave the box through it)";
+      pull->fail("front_opening_radius", expected.str());
+    }
+    if ((s.stress_controlled_front || s.front_opening_radius > 0.0) && (s.scene != "pullout" || !s.has_pipe)) {
+      pull->fail(s.stress_controlled_front ? "front_wall" : "front_opening_radius",
+                 "applies to the coupled pull-out (dem.scene = \"pullout\") only");
+    }
     pull->finish();
   }
   if (const auto output = dem.optional_section("output")) {
@@ -424,6 +449,7 @@ SceneModel make_scene_model(const SceneSettings& s, const Packing& packing, bool
   b.top_node_spacing = s.top_node_spacing;
   // The packing stage (rigid pipe) always has fixed sides; the choice is the pull's.
   b.stress_controlled_sides = !rigid_pipe && s.stress_controlled_sides;
+  b.stress_controlled_front = !rigid_pipe && s.stress_controlled_front;
   b.side_servo = s.servo;
   if (rigid_pipe && s.has_pipe) {
     b.pipe = PipeSurfaceSettings{s.pipe_region(), s.pipe_n_around, s.pipe_n_along, model.materials.interface,
@@ -535,6 +561,17 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
                      write_stage(stages, r);
                      log(describe(r));
                    });
+  {
+    // The packing's state as its preparation left it: the coordination
+    // number (grain-grain contacts per grain, rattlers counted) tells two
+    // packings of one porosity apart.
+    const Simulation& sim = *model.simulation;
+    std::ostringstream line;
+    line << std::setprecision(4) << "packed: " << sim.particles().size() << " grains, porosity "
+         << model.box->porosity(sim) << ", coordination number "
+         << 2.0 * double(sim.n_pair_contacts()) / double(std::max<std::size_t>(1, sim.particles().size()));
+    log(line.str());
+  }
   Packing result = packing_of(model);
   if (const TriangleSurface* pipe = model.box->pipe(); pipe != nullptr && s.pipe_settles) {
     // The coupled run builds the FE pipe at the case's axis: the packing is

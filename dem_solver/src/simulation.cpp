@@ -255,10 +255,25 @@ Simulation::LargestOverlap Simulation::largest_overlap() const {
   return largest;
 }
 
+bool Simulation::any_overlap_beyond_limit() const {
+  // The pair list, without a square root or a callback: a pair is too deep
+  // when its distance is below r_i + r_j - f min(r_i, r_j).
+  const PairList& pairs = neighbours_.pairs();
+  if (pairs.row_start.size() != particles_.size() + 1) return false;
+  const Vec3* x = particles_.position.data();
+  const double* r = particles_.radius.data();
+  for (std::uint32_t i = 0; i < particles_.size(); ++i)
+    for (std::uint32_t k = pairs.row_start[i]; k < pairs.row_start[i + 1]; ++k) {
+      const std::uint32_t j = pairs.partner[k];
+      const double deepest = r[i] + r[j] - overlap_limit_ * std::min(r[i], r[j]);
+      if ((x[j] - x[i]).squaredNorm() < deepest * deepest) return true;
+    }
+  return false;
+}
+
 void Simulation::stop_on_deep_overlap() const {
-  if (overlap_limit_ <= 0.0) return;
-  const LargestOverlap largest = largest_overlap();
-  if (largest.ratio <= overlap_limit_) return;
+  if (overlap_limit_ <= 0.0 || !any_overlap_beyond_limit()) return;
+  const LargestOverlap largest = largest_overlap();  // only to name them
   std::ostringstream message;
   message << "DEM: grains " << largest.id1 << " and " << largest.id2 << " overlap by " << largest.overlap
           << " m, " << largest.ratio << " of the smaller radius, in step " << step_ << " (t = " << time_

@@ -23,7 +23,8 @@ PipeLoading::PipeLoading(const PipeModel& model, const FeSettings& settings)
     steady_load_[3 * n] += loads.axial_shear * model.outer_surface_weights[n] +
                            end_pressure * model.leading_face_weights[n];
     if (loads.self_weight)
-      for (unsigned c = 0; c < 3; ++c) steady_load_[3 * n + c] += weight_per_inertial_mass * model.lumped_mass[n] * loads.gravity[c];
+      for (unsigned c = 0; c < 3; ++c)
+        steady_load_[3 * n + c] += weight_per_inertial_mass * model.lumped_mass[n] * loads.gravity[c];
   }
   leading_axial_dofs_ = face_dofs(model.leading_end_nodes, true);
 }

@@ -67,6 +67,41 @@ TEST(ContactLaw, WallStiffnessConventions) {
   }
 }
 
+// A wall with a circular opening (PlanarWall::set_opening, the laboratory
+// box's front wall the pipe leaves through): a sphere whose foot falls
+// outside the opening meets the plane as before (F = 2 E r Δ along the
+// normal); one whose foot falls inside meets the rim, the circle of the
+// plane, at the point nearest its centre, with F = 2 E r Δ along the line
+// from that point to the centre (Δ = r − |x − e|); one that fits through
+// touches nothing and has not tunnelled. Exact: tolerance 1e-12.
+TEST(ContactLaw, AWallWithAnOpeningPushesFromItsRim) {
+  const double r = 0.01, overlap = 2e-5, E = 150e6, opening = 0.02, kn = 2 * E * r;
+  const double s = (r - overlap) / std::sqrt(2.0);  // the centre 45 degrees off the rim, above the plane
+  struct Case {
+    Vec3 centre;
+    Vec3 expected_force;
+  };
+  const Case cases[] = {
+      {Vec3(0.05, 0.0, r - overlap), Vec3(0.0, 0.0, kn * overlap)},                      // on the solid plane
+      {Vec3(opening - s, 0.0, s), kn * overlap * Vec3(-1.0, 0.0, 1.0) / std::sqrt(2.0)},  // against the rim
+      {Vec3(0.0, 0.005, -0.5 * r), Vec3::Zero()},                                        // through the opening
+  };
+  for (const Case& c : cases) {
+    MaterialTable materials = testing::soil_and_wall({}, {});
+    ParticleStore p;
+    p.add_sphere(c.centre, r, 0, materials);
+    Simulation sim(std::move(p), std::move(materials), still(1e-9));
+    auto& floor = static_cast<PlanarWall&>(
+        sim.add_boundary(std::make_unique<PlanarWall>("floor", Vec3::Zero(), Vec3::UnitZ(), 1)));
+    floor.set_opening(Vec3(0.0, 0.0, 0.3), opening);  // the centre is projected on the plane
+    sim.step();
+    const Vec3 f = sim.particles().force[0];
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(f[a], c.expected_force[a], 1e-12 * kn * overlap) << "axis " << a;
+    EXPECT_EQ(floor.n_tunnelled(), 0u);
+    EXPECT_EQ(floor.n_contacts(), c.expected_force.norm() > 0.0 ? 1u : 0u);
+  }
+}
+
 // An undamped head-on collision of two equal spheres is a half period of the
 // linear spring K_N on the reduced mass m* = m/2: contact time π sqrt(m*/K_N)
 // and restitution 1. With dt = T/4000 the contact time is resolved to 2.5e-4

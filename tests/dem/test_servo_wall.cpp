@@ -53,7 +53,7 @@ TEST(ServoWall, ControlLawConvergesWithoutOvershootOnASofterSpring) {
 /// A few hundred of the paper's particles (E = 150 MPa, Table 2) deposited
 /// under gravity in a 6 x 6 x 10 cm box with a servo top wall at 5.6 kPa.
 struct SmallServoBox {
-  explicit SmallServoBox(bool stress_controlled_sides) {
+  explicit SmallServoBox(bool stress_controlled_sides, bool stress_controlled_front = false) {
     MaterialTable materials;
     PairProperties soil_pair;  // paper Table 2: α 0.7, μ 45°, β_r 0.15, η_r 1
     const std::uint16_t soil = materials.add({"soil", 150e6, 2720.0}, soil_pair);
@@ -84,6 +84,7 @@ struct SmallServoBox {
     box.wall_material = wall;
     box.servo_top = servo;
     box.stress_controlled_sides = stress_controlled_sides;
+    box.stress_controlled_front = stress_controlled_front;
     box.side_servo = servo;
     scene = std::make_unique<BoxScene>(*simulation, box);
   }
@@ -153,6 +154,38 @@ TEST(ServoWall, StressControlledSidesHoldTheirStressWhenTheSurchargeDoubles) {
       EXPECT_GT(after / before, 1.05) << before << " Pa -> " << after << " Pa with fixed sides";
     }
   }
+}
+
+}  // namespace
+}  // namespace fdcosim::dem
+
+namespace fdcosim::dem {
+namespace {
+
+// [dem.pull] front_wall = "stress": the front wall (x+) holds the stress it
+// carries once told, as the sides do (the test above, its tolerance and its
+// reason): doubling the surcharge leaves its stress within 5 % of the one it
+// holds and moves it out; fixed, it refuses to hold. The held stress is the
+// one the wall carries at that step, which one wall's contacts make scatter
+// by some 20 % about its mean (the sides above average two walls).
+TEST(ServoWall, AStressControlledFrontWallHoldsItsStressWhenTheSurchargeDoubles) {
+  SmallServoBox box(false, true);
+  box.run_for(0.16);
+  BoxScene& scene = *box.scene;
+  EXPECT_THROW(scene.hold_side_stresses(), std::logic_error);
+  const double before = box.mean_over(500, [&] { return scene.front_stress(); });
+  ASSERT_GT(before, 500.0) << "the front wall carries no stress to hold";
+  const double target = scene.hold_front_stress();
+  EXPECT_NEAR(target / before, 1.0, 0.25) << "the held stress is not the one the wall carried";
+  StressServoSettings doubled = box.servo;
+  doubled.target_stress = 2.0 * box.servo.target_stress;
+  scene.servo_top()->control_stress(doubled);
+  box.run_for(0.15);  // one wall follows the recompressed packing more slowly than two: +6 % after 0.1 s, +3 % after 0.13 s
+  const double after = box.mean_over(2000, [&] { return scene.front_stress(); });
+  EXPECT_NEAR(after / target, 1.0, 0.05) << "held " << target << " Pa, carries " << after << " Pa";
+  EXPECT_GT(scene.wall(2).point().x(), 0.06) << "the front wall did not move out";
+  SmallServoBox fixed(false, false);
+  EXPECT_THROW(fixed.scene->hold_front_stress(), std::logic_error);
 }
 
 }  // namespace

@@ -39,6 +39,9 @@ struct BoxSceneSettings {
   /// place until hold_side_stresses() (then at `side_servo`'s gain and speed
   /// cap, with the target each wall carries at that moment).
   bool stress_controlled_sides = false;
+  /// The front wall (x+, the end the pipe is pulled out of) as a servo wall,
+  /// held in place until hold_front_stress(), as the sides.
+  bool stress_controlled_front = false;
   StressServoSettings side_servo;
 };
 
@@ -72,6 +75,13 @@ class BoxScene {
   std::array<double, 2> side_stresses() const;
   /// Area of a y side wall against the packing, m² (the height follows the top wall).
   double side_area() const;
+  /// From now on the front wall holds the normal stress it carries now
+  /// (stress_controlled_front); returns it, Pa. Throws if it is not a servo wall.
+  double hold_front_stress();
+  /// Normal stress on the front wall (x+) in the last step, Pa.
+  double front_stress() const;
+  /// Area of an x end wall against the packing, m².
+  double end_area() const;
   TriangleSurface* pipe() { return pipe_; }
   const TriangleSurface* pipe() const { return pipe_; }
   const std::optional<CylinderRegion>& pipe_region() const { return pipe_region_; }
@@ -81,7 +91,11 @@ class BoxScene {
   std::array<PlanarWall*, 5> walls_{};
   PlanarWall* top_ = nullptr;
   ServoWall* servo_ = nullptr;
+  /// Holds `wall` at the stress it carries now over `area`; returns it.
+  double hold_stress(ServoWall& wall, double area);
+
   std::array<ServoWall*, 2> servo_sides_{};
+  ServoWall* servo_front_ = nullptr;
   StressServoSettings side_servo_;
   TriangleSurface* pipe_ = nullptr;
   std::optional<CylinderRegion> pipe_region_;

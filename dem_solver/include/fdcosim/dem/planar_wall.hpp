@@ -14,6 +14,13 @@
 // then the plane plus the offsets of a WallMembrane's nodes
 // (wall_membrane.hpp), d = (x − p)·n − h(x), and each contact's normal
 // force is returned to the nodes, which a servo wall controls one by one.
+//
+// A wall can have a circular opening (set_opening), as the front wall of the
+// laboratory box has one the pipe leaves through: a sphere whose foot on the
+// plane falls inside the opening touches its rim instead, a circle of the
+// plane (the nearest point of the rim to the centre, d = |x − e|, the
+// contact normal along x − e), and a centre inside the opening behind the
+// plane has not tunnelled.
 #pragma once
 
 #include <fdcosim/dem/boundary.hpp>
@@ -62,6 +69,12 @@ class PlanarWall : public Boundary {
   /// The membrane of a flexible wall, or nullptr.
   WallMembrane* membrane() { return membrane_ ? &*membrane_ : nullptr; }
   const WallMembrane* membrane() const { return membrane_ ? &*membrane_ : nullptr; }
+  /// Cuts a circular opening of `radius` about `centre` (projected on the
+  /// plane; it moves with the wall) out of the wall. Throws for a flexible
+  /// wall or a radius ≤ 0.
+  void set_opening(const Vec3& centre, double radius);
+  /// Radius of the opening, m (0: none).
+  double opening_radius() const { return opening_radius_; }
   /// The wall's two in-plane world axes (for a membrane's coordinates).
   const std::array<int, 2>& in_plane_axes() const { return in_plane_axes_; }
   /// Candidate slots (ascending) and their contact histories (restart files).
@@ -88,6 +101,8 @@ class PlanarWall : public Boundary {
   std::string first_tunnelling_;
   std::optional<WallMembrane> membrane_;
   std::array<int, 2> in_plane_axes_{0, 1};
+  Vec3 opening_offset_ = Vec3::Zero();  // the opening's centre less point_ (in the plane)
+  double opening_radius_ = 0.0;
 };
 
 }  // namespace fdcosim::dem

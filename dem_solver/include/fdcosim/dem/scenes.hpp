@@ -18,7 +18,7 @@
 // stiffness_ratio, friction_angle, stiffness; [dem.box] size, surcharge,
 // servo_gain, servo_max_speed; [dem.pipe] radius, centre, n_around, n_along;
 // [dem.packing] file, porosity, loose_porosity, seed and the stage
-// settings; [dem.shell] thickness, psd (a zoned packing); [dem.pull] speed, displacement, side_walls, overlap_limit, tunnelled_limit; [dem.output] record_interval,
+// settings; [dem.shell] thickness, psd (a zoned packing); [dem.pull] speed, displacement, side_walls, front_wall, front_opening_radius, overlap_limit, tunnelled_limit; [dem.output] record_interval,
 // snapshots, snapshots_at. cases/deposition/README.md and cases/rigid_pipe/README.md list
 // every key with its default and source.
 #pragma once
@@ -82,6 +82,13 @@ struct SceneSettings {
   /// Coupled pull-out: the y side walls hold, from the pull's start, the
   /// stress they carry then instead of their position ([dem.pull] side_walls).
   bool stress_controlled_sides = false;
+  /// Coupled pull-out: the front wall (x+, the pulled end's) holds, from the
+  /// pull's start, the normal stress it carries then ([dem.pull] front_wall).
+  bool stress_controlled_front = false;
+  /// Coupled pull-out: radius of an opening in the front wall about the
+  /// pipe's axis from the coupled run's start, m (0: none; [dem.pull]
+  /// front_opening_radius).
+  double front_opening_radius = 0.0;
   /// The pull's guards (Simulation::set_overlap_limit, set_tunnelled_limit):
   /// [dem.pull] overlap_limit and tunnelled_limit.
   double overlap_limit = 0.1;

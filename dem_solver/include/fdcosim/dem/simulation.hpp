@@ -179,6 +179,7 @@ class Simulation {
   /// The guards of set_overlap_limit and set_tunnelled_limit.
   void stop_on_runaway_grain() const;
   void stop_on_deep_overlap() const;
+  bool any_overlap_beyond_limit() const;
   void stop_on_tunnelling() const;
   void integrate(EnergyLedger* energy);
 
