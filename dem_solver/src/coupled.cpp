@@ -9,8 +9,44 @@
 namespace fdcosim::dem {
 
 CoupledSoil::CoupledSoil(const SceneSettings& settings, const Packing& packing)
-    : model_(make_scene_model(settings, packing, /*rigid_pipe=*/false, packing.box)) {
+    : model_(make_scene_model(settings, packing, /*rigid_pipe=*/false, packing.box)),
+      stand_in_around_(settings.has_pipe ? settings.pipe_n_around : 0),
+      stand_in_radius_(settings.pipe_radius) {
   apply_pull_guards(settings, *model_.simulation);
+}
+
+void CoupledSoil::refuse_surface_unlike_stand_in(const std::vector<double>& coordinates) const {
+  // The packing stage settles the grains on a stand-in pipe of n flat facets
+  // around, chords of the pipe's circle. The FE's outer surface has its own
+  // vertices around (fe.degree x elements_around), all on the circle: with
+  // more of them, the surface stands out of the stand-in's chords by up to
+  // the sag R (1 - cos(pi / n)), and the grains resting there start that
+  // deep in it (the 27-node pipe on 8 facets: 4.35 mm, a quarter of a
+  // grain's radius, 253 J of kinetic energy in the pipe's first steps).
+  const std::size_t n = coordinates.size() / 3;
+  if (stand_in_around_ == 0 || n == 0) return;
+  double x_min = INFINITY, x_max = -INFINITY;
+  for (std::size_t v = 0; v < n; ++v) {
+    x_min = std::min(x_min, coordinates[3 * v]);
+    x_max = std::max(x_max, coordinates[3 * v]);
+  }
+  std::size_t around = 0;  // the vertices of the ring at the trailing end
+  for (std::size_t v = 0; v < n; ++v)
+    if (coordinates[3 * v] - x_min <= 1e-9 * (x_max - x_min)) ++around;
+  if (around == stand_in_around_) return;
+  const std::vector<double>& radii = model_.simulation->particles().radius;
+  const double r_min = radii.empty() ? stand_in_radius_ : *std::min_element(radii.begin(), radii.end());
+  const double sag = stand_in_radius_ * (1.0 - std::cos(M_PI / double(std::min(around, stand_in_around_))));
+  std::ostringstream message;
+  message << "the FE pipe's outer surface has " << around << " vertices around (fe.degree x "
+          << "fe.pipe.elements_around), the packing's stand-in pipe " << stand_in_around_
+          << " facets ([dem.pipe] n_around = " << stand_in_around_ << "): the grains settled on the "
+          << (around > stand_in_around_ ? "stand-in's chords, which lie up to " : "stand-in, whose surface stands up to ")
+          << sag * 1e3 << " mm (" << sag / r_min << " of the smallest grain's radius) "
+          << (around > stand_in_around_ ? "inside the FE's surface, and would start that deep in it"
+                                        : "outside the FE's chords, and the pipe would start in a gap")
+          << "; set [dem.pipe] n_around = " << around << " (the packing is remade for it)";
+  throw std::invalid_argument(message.str());
 }
 
 void CoupledSoil::refuse_grains_inside(const std::vector<double>& coordinates) const {
@@ -68,6 +104,7 @@ void CoupledSoil::attach_interface(const std::vector<std::int64_t>& triangles,
       list[t][k] = static_cast<std::uint32_t>(v);
     }
   }
+  refuse_surface_unlike_stand_in(coordinates);
   refuse_grains_inside(coordinates);
   auto surface = std::make_unique<TriangleSurface>("interface", n_vertices, std::move(list),
                                                    model_.materials.interface);

@@ -223,3 +223,44 @@ TEST(SceneRigidPipe, CoupledSoilReturnsTheInterfaceForcesByVertex) {
 
 }  // namespace
 }  // namespace fdcosim::dem
+
+namespace fdcosim::dem {
+namespace {
+
+// The grains of a packing settle on its stand-in pipe's flat facets. An FE
+// surface with more vertices around (27-node elements, fe.degree = 2, put a
+// node at each facet's middle on the circle) stands out of those chords by
+// the sag R (1 − cos(π / n)) and the grains would start deep in it: refused,
+// naming both counts and the key that fixes it. The same count is accepted.
+TEST(SceneRigidPipe, AnInterfaceWithOtherVerticesAroundThanTheStandInIsRefused) {
+  const SceneSettings s = read_scene_settings(casefile::CaseFile::parse(kSmallCase, "small.toml"));
+  ASSERT_EQ(s.pipe_n_around, 16u);
+  Packing packing;
+  packing.add({0.5 * (s.box.lower[0] + s.box.upper[0]), s.pipe_centre[0], s.pipe_centre[1] + s.pipe_radius + 0.01},
+              0.002);
+  for (const std::size_t around : {32u, 16u}) {
+    CoupledSoil soil(s, packing);
+    const TriangleSurface cylinder = make_cylinder_surface("c", s.pipe_region().start, Vec3::UnitX(),
+                                                           s.pipe_region().length, s.pipe_radius, around, 6, 0);
+    std::vector<std::int64_t> triangles;
+    for (const auto& t : cylinder.triangles()) triangles.insert(triangles.end(), t.begin(), t.end());
+    std::vector<double> xyz;
+    for (const Vec3& x : cylinder.positions()) xyz.insert(xyz.end(), {x.x(), x.y(), x.z()});
+    if (around == 16u) {
+      EXPECT_NO_THROW(soil.attach_interface(triangles, xyz));
+      continue;
+    }
+    try {
+      soil.attach_interface(triangles, xyz);
+      FAIL() << "an interface of 32 vertices around on a stand-in of 16 facets was accepted";
+    } catch (const std::invalid_argument& error) {
+      const std::string message = error.what();
+      EXPECT_NE(message.find("32 vertices around"), std::string::npos) << message;
+      EXPECT_NE(message.find("[dem.pipe] n_around = 16"), std::string::npos) << message;
+      EXPECT_NE(message.find("set [dem.pipe] n_around = 32"), std::string::npos) << message;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace fdcosim::dem

@@ -33,7 +33,9 @@ class CoupledSoil {
 
   /// Adds the interface surface: `triangles` holds 3T vertex indices,
   /// `coordinates` 3V initial vertex positions (m). A grain whose centre is
-  /// inside the pipe the surface wraps is refused, naming it and where.
+  /// inside the pipe the surface wraps is refused, naming it and where; so is
+  /// a surface with another number of vertices around than the packing's
+  /// stand-in pipe has facets (the grains settled on the stand-in's chords).
   void attach_interface(const std::vector<std::int64_t>& triangles,
                         const std::vector<double>& coordinates);
 
@@ -52,10 +54,13 @@ class CoupledSoil {
 
  private:
   void refuse_grains_inside(const std::vector<double>& coordinates) const;
+  void refuse_surface_unlike_stand_in(const std::vector<double>& coordinates) const;
 
   SceneModel model_;
   TriangleSurface* interface_ = nullptr;
   std::vector<double> forces_;
+  std::size_t stand_in_around_ = 0;  // facets around the packing's stand-in pipe (0: none)
+  double stand_in_radius_ = 0.0;
 };
 
 }  // namespace fdcosim::dem
