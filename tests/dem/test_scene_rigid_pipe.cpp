@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 namespace fdcosim::dem {
 namespace {
@@ -156,6 +157,15 @@ TEST(SceneRigidPipe, ASettlingStandInRestsOnTheSoilAndIsSavedAtTheCaseAxis) {
   std::filesystem::remove_all(out);
 }
 
+/// A surface as the START message carries it: 3T vertex indices, 3V coordinates.
+std::pair<std::vector<std::int64_t>, std::vector<double>> flattened(const TriangleSurface& surface) {
+  std::vector<std::int64_t> triangles;
+  for (const auto& t : surface.triangles()) triangles.insert(triangles.end(), t.begin(), t.end());
+  std::vector<double> xyz;
+  for (const Vec3& x : surface.positions()) xyz.insert(xyz.end(), {x.x(), x.y(), x.z()});
+  return {triangles, xyz};
+}
+
 // A grain whose centre starts inside the pipe would be pushed out through the
 // surface at once, or trapped inside: the coupled soil refuses it when the
 // interface arrives, naming the grain and where it is (degenerate geometry).
@@ -169,10 +179,7 @@ TEST(SceneRigidPipe, AGrainInsideThePipeIsRefusedNamingIt) {
   CoupledSoil soil(s, packing);
   const TriangleSurface cylinder = make_cylinder_surface("c", s.pipe_region().start, Vec3::UnitX(),
                                                          s.pipe_region().length, s.pipe_radius, 16, 6, 0);
-  std::vector<std::int64_t> triangles;
-  for (const auto& t : cylinder.triangles()) triangles.insert(triangles.end(), t.begin(), t.end());
-  std::vector<double> xyz;
-  for (const Vec3& x : cylinder.positions()) xyz.insert(xyz.end(), {x.x(), x.y(), x.z()});
+  const auto [triangles, xyz] = flattened(cylinder);
   try {
     soil.attach_interface(triangles, xyz);
     FAIL() << "a grain inside the pipe was accepted";
@@ -205,10 +212,7 @@ TEST(SceneRigidPipe, CoupledSoilReturnsTheInterfaceForcesByVertex) {
   const double interface_radius = std::min(s.pipe_radius + 0.004, 0.99 * nearest);
   const TriangleSurface cylinder = make_cylinder_surface("c", s.pipe_region().start, Vec3::UnitX(),
                                                          s.pipe_region().length, interface_radius, 16, 6, 0);
-  std::vector<std::int64_t> triangles;
-  for (const auto& t : cylinder.triangles()) triangles.insert(triangles.end(), t.begin(), t.end());
-  std::vector<double> xyz;
-  for (const Vec3& x : cylinder.positions()) xyz.insert(xyz.end(), {x.x(), x.y(), x.z()});
+  const auto [triangles, xyz] = flattened(cylinder);
   soil.attach_interface(triangles, xyz);
   const std::vector<double> velocities(xyz.size(), 0.0);
   for (int n = 0; n < 5; ++n) soil.step(xyz.data(), velocities.data());
@@ -220,12 +224,6 @@ TEST(SceneRigidPipe, CoupledSoilReturnsTheInterfaceForcesByVertex) {
   const Vec3 total = soil.interface().total_force();
   EXPECT_NEAR((sum - total).norm(), 0.0, 1e-12 * total.norm());
 }
-
-}  // namespace
-}  // namespace fdcosim::dem
-
-namespace fdcosim::dem {
-namespace {
 
 // The grains of a packing settle on its stand-in pipe's flat facets. An FE
 // surface with more vertices around (27-node elements, fe.degree = 2, put a
@@ -242,10 +240,7 @@ TEST(SceneRigidPipe, AnInterfaceWithOtherVerticesAroundThanTheStandInIsRefused) 
     CoupledSoil soil(s, packing);
     const TriangleSurface cylinder = make_cylinder_surface("c", s.pipe_region().start, Vec3::UnitX(),
                                                            s.pipe_region().length, s.pipe_radius, around, 6, 0);
-    std::vector<std::int64_t> triangles;
-    for (const auto& t : cylinder.triangles()) triangles.insert(triangles.end(), t.begin(), t.end());
-    std::vector<double> xyz;
-    for (const Vec3& x : cylinder.positions()) xyz.insert(xyz.end(), {x.x(), x.y(), x.z()});
+    const auto [triangles, xyz] = flattened(cylinder);
     if (around == 16u) {
       EXPECT_NO_THROW(soil.attach_interface(triangles, xyz));
       continue;
