@@ -22,6 +22,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import energy_balance  # noqa: E402
 import paper_reference as paper  # noqa: E402
 import shear_band  # noqa: E402
 import soil_stress  # noqa: E402
@@ -726,6 +727,9 @@ def write_report(results, case_name, wall_time, compare=()):
     inertial = interface_inertial_number(case_of(results), run, pressures)
     if inertial:
         summary["interface_inertial_number"] = inertial
+    balance = energy_balance.coupled_energy_balance(results)
+    if balance:
+        summary["energy_balance"] = balance
     with open(os.path.join(results, "summary.json"), "w") as fh:
         json.dump(summary, fh, indent=2)
 
@@ -764,6 +768,8 @@ def write_report(results, case_name, wall_time, compare=()):
                                          inertial["mean_initial_pressure_Pa"] / 1e3,
                                          "quasi-static" if inertial["value"] < 1e-3 else "the dense inertial regime"
                                          if inertial["value"] < 0.1 else "a rapid flow")]
+    if balance:
+        lines += ["", energy_balance.balance_line(balance)]
     if "pipe_quasi_static" in summary:
         q = summary["pipe_quasi_static"]
         lines += ["", "Pipe inertia: mass scaling %g; the kinetic energy of the pipe reached at most %.2g %% of its "

@@ -123,6 +123,19 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
                       {"time", "force_x", "force_y", "force_z", "n_contacts", "normal_force_sum", "top_stress",
                        "side_stress_y_min", "side_stress_y_max", "front_stress", "tunnelled",
                        "leading_end_displacement"});
+    // The soil's side of the coupled energy balance (tools/pullout_report.py):
+    // its ledger (energy.hpp) from the run's start, and the work of the
+    // pipe's motion on the grains, which the FE's work of the soil's forces
+    // on the pipe should cancel.
+    std::optional<TimeSeries> energy_series;
+    if (settings.energy_balance) {
+      soil.simulation().set_energy_tracking(true);
+      soil.interface().reset_work_on_particles();
+      std::vector<std::string> columns{"time"};
+      for (const std::string& c : energy_columns()) columns.push_back(c);
+      columns.push_back("interface_work");
+      energy_series.emplace(results / "dem_energy.csv", results / "dem_energy.h5", columns);
+    }
     const auto record_every = std::max<std::uint64_t>(1, std::uint64_t(settings.record_interval / link.dt()));
     double t = 0.0;
     for (std::uint64_t n = 0; n < link.n_steps(); ++n) {
@@ -168,10 +181,17 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
                        soil.box().top_stress(), sides[0], sides[1], soil.box().front_stress(),
                        double(soil.interface().n_tunnelled()),
                        leading_end_displacement});
+        if (energy_series) {
+          std::vector<double> row{t};
+          for (const double v : energy_row(soil.simulation())) row.push_back(v);
+          row.push_back(soil.interface().work_on_particles());
+          energy_series->record(row);
+        }
       }
     }
     link.send_done(link.n_steps(), t);
     series.close();
+    if (energy_series) energy_series->close();
     if (settings.snapshots) {
       snapshots.write(soil.simulation(), {"end", leading_end_displacement}, &soil.interface());
     }

@@ -394,6 +394,9 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
     s.record_interval = output->number("record_interval", s.record_interval, cf::positive(),
                                        "simulated time between two rows of the series, s");
     s.snapshots = output->boolean("snapshots", true, "write particle snapshots (HDF5 + XDMF)");
+    s.energy_balance = output->boolean("energy_balance", s.energy_balance,
+                                       "coupled run: keep the soil's energy ledger (dem_energy.csv) for the coupled "
+                                       "energy balance of summary.json");
     s.snapshots_at = output->numbers("snapshots_at", s.snapshots_at, 0,
                                      "leading-end displacements at which the coupled pull-out writes a particle "
                                      "snapshot, m (paper Figures 15-16: 0.014)",

@@ -136,6 +136,12 @@ void Simulation::reset_energy() {
   energy_initial_pending_ = true;
 }
 
+void Simulation::set_energy_tracking(bool on) {
+  if (step_prepared_) throw std::logic_error("Simulation::set_energy_tracking between prepare_step and finish_step");
+  settings_.track_energy = on;
+  if (on) reset_energy();
+}
+
 StepContext Simulation::step_context(EnergyLedger* energy) const {
   StepContext context;
   context.dt = dt_;

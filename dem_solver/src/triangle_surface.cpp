@@ -432,6 +432,7 @@ void TriangleSurface::interact(ParticleStore& particles, const MaterialTable& ma
       energy->friction_dissipated += e.friction;
       energy->rolling_dissipated += e.rolling_slip;
       energy->boundary_work += e.work_on_particle;
+      work_on_particles_ += e.work_on_particle;
     }
   }
   history_.entries().swap(next_history_);

@@ -19,6 +19,7 @@ ExplicitSolver::ExplicitSolver(const PipeModel& model, const Material& material,
       previous_internal_force_(n_dofs_, 0.0),
       previous_loading_(n_dofs_, 0.0),
       loading_(n_dofs_, 0.0),
+      previous_applied_force_(n_dofs_, 0.0),
       last_increment_(n_dofs_, 0.0),
       previous_displacement_(n_dofs_, 0.0) {
   for (std::size_t d = 0; d < n_dofs_; ++d) inverse_mass_[d] = 1.0 / model.lumped_mass[d / 3];
@@ -104,13 +105,15 @@ void ExplicitSolver::advance_kinematics() {
     }
   // Energies at t_n; the work over [t_{n-1}, t_n] by the trapezoidal rule.
   if (step_count_ > 0) {
-    double internal_work = 0.0, applied_work = 0.0;
+    double internal_work = 0.0, applied_work = 0.0, load_work = 0.0;
     for (std::size_t d = 0; d < n_dofs_; ++d) {
       internal_work += 0.5 * (previous_internal_force_[d] + internal_force_[d]) * last_increment_[d];
       applied_work += 0.5 * (previous_loading_[d] + loading_[d]) * last_increment_[d];
+      load_work += 0.5 * (previous_applied_force_[d] + applied_force_[d]) * last_increment_[d];
     }
     energies_.internal += internal_work;
     energies_.applied_work += applied_work;
+    energies_.load_work += load_work;
     absolute_work_ += std::abs(applied_work);
     energies_.damping_loss += damping_power * previous_half_step_;
   }
@@ -120,6 +123,7 @@ void ExplicitSolver::advance_kinematics() {
   for (std::size_t d = 0; d < n_dofs_; ++d) last_increment_[d] = displacement_[d] - previous_displacement_[d];
   previous_loading_.swap(loading_);
   previous_internal_force_.swap(internal_force_);
+  previous_applied_force_ = applied_force_;
   previous_half_step_ = dt_next;
   time_ = t_next;
   ++step_count_;

@@ -75,6 +75,9 @@ void ResultsWriter::flush() {
     file_->append("/series/internal_energy", column(&SeriesSample::internal_energy));
     file_->append("/series/out_of_balance", column(&SeriesSample::out_of_balance));
     file_->append("/series/time_step", column(&SeriesSample::time_step));
+    file_->append("/series/actuator_work", column(&SeriesSample::actuator_work));
+    file_->append("/series/load_work", column(&SeriesSample::load_work));
+    file_->append("/series/damping_loss", column(&SeriesSample::damping_loss));
     pending_.clear();
   }
   file_->flush();

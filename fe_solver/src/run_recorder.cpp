@@ -35,7 +35,8 @@ void RunRecorder::sample() {
   const EnergyBalance& energies = solver.energies();
   writer_.add_sample({solver.time(), simulation_.leading_end_displacement(), simulation_.pull_force(),
                       simulation_.gauge_strain(), energies.kinetic, energies.internal,
-                      simulation_.relative_out_of_balance(), solver.time_step()});
+                      simulation_.relative_out_of_balance(), solver.time_step(),
+                      energies.applied_work - energies.load_work, energies.load_work, energies.damping_loss});
   if (simulation_.loading().applied_fraction(solver.time()) < 0.1 || !(energies.internal > 0.0)) return;
   const double ratio = energies.kinetic / energies.internal;
   if (ratio > largest_energy_ratio_) {
@@ -72,6 +73,7 @@ void RunRecorder::finish(const std::string& label, bool relaxed) {
   writer_.run_attribute("largest_kinetic_to_internal_energy_ratio", largest_energy_ratio_);
   writer_.run_attribute("largest_kinetic_to_internal_energy_ratio_time", largest_energy_ratio_time_);
   writer_.run_attribute("quasi_static_energy_ratio", quasi_static_energy_ratio);
+  writer_.run_attribute("initial_energy", simulation_.solver().energies().initial);  // kinetic + internal at t = 0
   writer_.add_snapshot(label, simulation_.solver().time(), simulation_.leading_end_displacement(),
                        simulation_.solver().displacement());
   writer_.flush();

@@ -31,6 +31,13 @@ coupler, the FE and the DEM process, checked against physical invariants:
 8. The report's soil stress along the box (tools/soil_stress.py) holds the
    vertical equilibrium before the pull: the mean sigma_zz of the slabs is
    within 30 % of the surcharge plus half the soil's weight per area.
+9. The coupled energy balance closes (tools/energy_balance.py): the work of
+   the pull, of gravity and of the walls equals what the pipe and the soil
+   hold and dissipated within 1 % of the work put in. Each solver's ledger
+   closes to its time discretisation and the serial coupling's interface
+   work cancels to its own; measured 0.04 %, so 1 % leaves a margin of 25,
+   and any term left out or counted twice (the pipe's damping is 10 % of the
+   pull's work, the soil's friction 39 %) is far beyond it.
 
 usage: test_pullout_end_to_end.py BIN_DIR CASE_TOML WORK_DIR
 """
@@ -238,6 +245,15 @@ def main():
         has_section = "## Compared runs" in fh.read()
     check(result.returncode == 0 and len(compared) == 1 and compared[0]["peak_force_change"] == 0.0 and has_section,
           "report --compare with the rerun: one compared run, peak force change exactly 0")
+
+    # 9. the coupled energy balance in summary.json.
+    with open(os.path.join(first, "summary.json")) as fh:
+        balance = json.load(fh).get("energy_balance")
+    check(balance is not None and abs(balance["relative_residual"]) <= 0.01 and balance["work_in_J"]["pull"] > 0.0,
+          "coupled energy balance closes within 1 %% of the work put in: %s" % (
+              "%.3g %% (FE %.2g J, DEM %.2g J, interface %.2g J)" % (
+                  100.0 * balance["relative_residual"], balance["fe_residual_J"], balance["dem_residual_J"],
+                  balance["interface_mismatch_J"]) if balance else "missing"))
 
     print("%d passed, %d failed" % (len(passes), len(failures)))
     sys.exit(1 if failures else 0)

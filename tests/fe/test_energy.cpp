@@ -118,6 +118,8 @@ TEST(Energy, DampedEnergyDecaysAtTheDampingRate) {
   EXPECT_NEAR(simulation.solver().energies().residual() / initial, 0.0, 0.01);
 }
 
+double pulled_load_work = 0.0;  // the pulled bar's EnergyBalance::load_work (no loads: all the work is the pull's)
+
 double pulled_bar_energy_ratio(double mass_scaling, double& largest, double& pulled, std::string& printed) {
   PipeSimulation simulation(testing::settings_from("[fe]\nmass_scaling = " + std::to_string(mass_scaling) + R"(
 [fe.pipe]
@@ -151,6 +153,7 @@ ratio = 0.2
     largest = recorder.largest_energy_ratio();
     ratio = simulation.solver().energies().kinetic / simulation.solver().energies().internal;
     pulled = simulation.leading_end_displacement();
+    pulled_load_work = simulation.solver().energies().load_work;
   }
   std::filesystem::remove_all(folder);
   return ratio;
@@ -175,7 +178,33 @@ TEST(Energy, KineticToInternalRatioOfAPulledBarIsTheQuasiStaticOne) {
     if (scaling == 1.0) {
       EXPECT_LT(largest, 0.01);
     }
+    EXPECT_EQ(pulled_load_work, 0.0) << "no load, yet load work";
   }
+}
+
+}  // namespace
+}  // namespace fdcosim::fe
+
+namespace fdcosim::fe {
+namespace {
+
+// The work ledger's split (explicit_solver.hpp, EnergyBalance::load_work): a
+// bar held at one end (the prescribed dofs do not move) stretched by a load
+// at the other. All the work is the load's, the actuator's is zero, and the
+// ledger closes: load work = strain + kinetic energy + damping loss (to the
+// scheme's error, 1e-3). The load rises over its ramp and then stays at F
+// while the bar stretches monotonically (damping ratio 1), so its work lies
+// between the strain energy F u / 2 and F u.
+TEST(Energy, TheLoadsWorkIsTheLedgersWhenNothingIsPrescribedToMove) {
+  PipeSimulation simulation(testing::settings_from(testing::end_loaded_bar("ratio = 1.0\n")));
+  for (int step = 0; step < 20000; ++step) simulation.advance();
+  const EnergyBalance& e = simulation.solver().energies();
+  const double u = simulation.leading_end_displacement();
+  ASSERT_GT(u, 0.0);
+  EXPECT_NEAR(e.applied_work - e.load_work, 0.0, 1e-9 * e.load_work) << "the held end did work";
+  EXPECT_NEAR((e.internal + e.kinetic + e.damping_loss) / e.load_work, 1.0, 1e-3);
+  EXPECT_GT(e.load_work, 0.5 * 2000.0 * u);
+  EXPECT_LT(e.load_work, 2000.0 * u);
 }
 
 }  // namespace

@@ -38,19 +38,7 @@ void relax(PipeSimulation& simulation, std::size_t max_steps, double tolerance) 
 }
 
 void expect_bar_stretches_by_fl_over_ea(const std::string& damping) {
-  PipeSimulation simulation(testing::settings_from(R"(
-[fe.pipe]
-length = 1.0
-elements_around = 8
-elements_along = 10
-[fe.supports]
-leading_end = "free"
-trailing_end = "axial"
-[fe.loads]
-end_force = 2000.0
-ramp_time = 0.002
-[fe.damping]
-)" + damping));
+  PipeSimulation simulation(testing::settings_from(testing::end_loaded_bar(damping)));
   relax(simulation, 200000, 1e-7);
   const PipeModel& model = simulation.model();
   const double expected = 2000.0 * 1.0 / (550e6 * model.cross_section_area);

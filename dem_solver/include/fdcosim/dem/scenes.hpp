@@ -95,6 +95,9 @@ struct SceneSettings {
   std::size_t tunnelled_limit = 0;
   double record_interval = 1e-3;    ///< s between two rows of the series
   bool snapshots = true;
+  /// [dem.output] energy_balance: the coupled run keeps the soil's energy
+  /// ledger (dem_energy.csv) for the coupled energy balance of the report.
+  bool energy_balance = true;
   /// Leading-end displacements (m) at which the coupled pull-out writes a
   /// snapshot besides first step, pull start and end (snapshot_schedule.hpp):
   /// 14 mm, the state of the paper's Figures 15 and 16b.

@@ -145,6 +145,8 @@ class Simulation {
   /// Starts the energy bookkeeping now: the balance's initial value is the
   /// current kinetic + elastic energy, dissipation and work restart at 0.
   void reset_energy();
+  /// Turns the energy bookkeeping on from now (reset_energy()) or off.
+  void set_energy_tracking(bool on);
 
   /// Touching sphere–sphere pairs in the last step.
   std::size_t n_pair_contacts() const { return n_pair_contacts_; }

@@ -142,6 +142,12 @@ class TriangleSurface : public Boundary {
   Vec3 force() const override { return total_force(); }
   std::size_t n_contacts() const override { return contacts_.size(); }
   std::size_t n_tunnelled() const override { return n_tunnel_events_; }
+  /// The work the surface's motion has done on the particles since the
+  /// simulation's energy bookkeeping started (J; its part of the ledger's
+  /// boundary_work, energy.hpp). A coupled run sets it against the FE's
+  /// work of the soil's forces on the pipe.
+  double work_on_particles() const { return work_on_particles_; }
+  void reset_work_on_particles() { work_on_particles_ = 0.0; }
   std::string first_tunnelling() const override;
   std::size_t memory_bytes() const override;
 
@@ -227,6 +233,7 @@ class TriangleSurface : public Boundary {
     double friction = 0.0, rolling_slip = 0.0, work_on_particle = 0.0;
   };
   std::vector<ContactEnergy> contact_energy_;
+  double work_on_particles_ = 0.0;
   std::vector<TunnelEvent> tunnel_events_;  // the first ones, kept for the report
   std::size_t n_tunnel_events_ = 0;
 };

@@ -44,6 +44,9 @@ struct EnergyBalance {
   double kinetic = 0.0;
   double internal = 0.0;
   double applied_work = 0.0;
+  /// The part of applied_work that the loads P did (the soil's forces in a
+  /// coupled run); the rest is the actuators' (the pull).
+  double load_work = 0.0;
   double damping_loss = 0.0;
   double initial = 0.0;  // kinetic + internal at t = 0
   /// kinetic + internal + damping - work - initial: zero up to time-discretisation error.
@@ -144,7 +147,7 @@ class ExplicitSolver {
   bool internal_force_pending_ = false;
 
   // Bookkeeping of the energy balance.
-  std::vector<double> previous_internal_force_, previous_loading_, loading_;
+  std::vector<double> previous_internal_force_, previous_loading_, loading_, previous_applied_force_;
   std::vector<double> last_increment_, previous_displacement_;
   EnergyBalance energies_;
   double absolute_work_ = 0.0;

@@ -34,6 +34,9 @@ class H5File;
 struct SeriesSample {
   double time, leading_end_displacement, pull_force, gauge_strain, kinetic_energy, internal_energy, out_of_balance,
       time_step;
+  // The energy balance (explicit_solver.hpp): the work of the actuators (the
+  // pull), of the loads (the soil in a coupled run) and the damping's loss.
+  double actuator_work, load_work, damping_loss;
 };
 
 class ResultsWriter {
