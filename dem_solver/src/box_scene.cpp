@@ -77,6 +77,11 @@ double BoxScene::hold_stress(ServoWall& wall, double area) {
   wall.set_area(area);  // the stress it holds is the one side_stresses() / front_stress() report
   StressServoSettings held = side_servo_;
   held.target_stress = wall.normal_force() / area;
+  // The pull drags the soil against the wall at up to the pull's speed: the
+  // wall moves with the grains it touches, and the correction holds the
+  // stress (a plain correction lagged to three times the held stress at the
+  // front of the paper-resolution case).
+  held.follow_contacts = true;
   wall.control_stress(held);
   return held.target_stress;
 }

@@ -97,6 +97,7 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
   const double wall_young = materials.material(material_).young_modulus;
   force_.setZero();
   n_contacts_ = 0;
+  contact_normal_speed_sum_ = 0.0;
   if (membrane_) membrane_->clear_loads();
   for (std::size_t k = 0; k < candidates_.size(); ++k) {
     const std::uint32_t i = candidates_[k];
@@ -187,6 +188,7 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
     particles.force[i] -= response.force_on_1;
     particles.torque[i] += arm * contact_normal.cross(response.force_on_1) + response.couple_on_2;
     force_ += response.force_on_1;
+    contact_normal_speed_sum_ += particles.velocity[i].dot(normal_);
     if (membrane_) {
       membrane_->deposit(weights, -response.force_on_1.dot(normal_), stiffness.normal,
                          particles.velocity[i].dot(normal_));

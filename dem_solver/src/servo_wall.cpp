@@ -85,7 +85,11 @@ void ServoWall::advance(const ParticleStore& particles, const StepContext& conte
   }
   const double k_wall =
       static_cast<double>(n_contacts()) * mean_contact_stiffness(particles, *context.materials);
-  set_velocity(servo_wall_speed(settings_, normal_force(), area_, k_wall, context.dt) * normal());
+  const double correction = servo_wall_speed(settings_, normal_force(), area_, k_wall, context.dt);
+  const double speed = settings_.follow_contacts ? std::clamp(mean_contact_normal_speed() + correction,
+                                                              -settings_.max_speed, settings_.max_speed)
+                                                 : correction;
+  set_velocity(speed * normal());
 }
 
 }  // namespace fdcosim::dem

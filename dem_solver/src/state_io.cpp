@@ -158,6 +158,7 @@ void load_planar_history(const Hdf5File& file, const std::string& group, PlanarW
 
 void save_servo(Hdf5File& file, const std::string& group, ServoWall& wall) {
   file.set_attribute(group, "mode", std::int64_t(wall.mode() == ServoWall::Mode::stress ? 0 : 1));
+  file.set_attribute(group, "follow_contacts", std::int64_t(wall.settings().follow_contacts ? 1 : 0));
   file.write(group + "/servo", std::vector<double>{wall.settings().target_stress, wall.settings().gain,
                                                    wall.settings().max_speed, wall.area(),
                                                    wall.speed()});
@@ -174,6 +175,8 @@ void load_servo(const Hdf5File& file, const std::string& group, ServoWall& wall)
   settings.target_stress = v[0];
   settings.gain = v[1];
   settings.max_speed = v[2];
+  settings.follow_contacts =  // absent from the files of earlier versions, whose plates did not follow
+      file.has_attribute(group, "follow_contacts") && file.attribute_int64(group, "follow_contacts") == 1;
   wall.set_area(v[3]);
   const auto mode = file.attribute_int64(group, "mode") == 0 ? ServoWall::Mode::stress
                                                               : ServoWall::Mode::speed;

@@ -119,22 +119,21 @@ TEST(ServoWall, HoldsTheSurchargeOnASmallPackingWithinTwoPercent) {
 }
 
 // [dem.pull] side_walls = "stress": once told, the side walls hold the stress
-// they carry instead of their position. Doubling the surcharge then leaves
-// their stress where it was (within 5 %: the servo follows a packing that is
-// being recompressed; the top wall's 2 % is for a packing at rest) and moves
-// them outwards, where fixed sides see their stress rise by K x 5.6 kPa
-// (K of order 0.3-0.5 here: well beyond 5 %).
+// they carry instead of their position, as the force it makes on their area
+// at that moment (the top moving down by a few mm shrinks the contact area
+// of this 6 cm box by some 6 %; in the pull-out cases by 0.2 %). Doubling the
+// surcharge then leaves their force where it was (within 5 %: the servo
+// follows a packing that is being recompressed; the top wall's 2 % is for a
+// packing at rest) and moves them outwards, where fixed sides see their
+// stress rise by K x 5.6 kPa (K of order 0.3-0.5 here: well beyond 5 %).
 TEST(ServoWall, StressControlledSidesHoldTheirStressWhenTheSurchargeDoubles) {
   for (const bool stress_controlled : {true, false}) {
     SmallServoBox box(stress_controlled);
     box.run_for(0.16);
     BoxScene& scene = *box.scene;
-    auto mean_sides = [&] {
-      const auto sides = scene.side_stresses();
-      return 0.5 * (sides[0] + sides[1]);
-    };
+    auto mean_sides = [&] { return 0.5 * (scene.wall(3).normal_force() + scene.wall(4).normal_force()); };
     const double before = box.mean_over(500, mean_sides);
-    ASSERT_GT(before, 500.0) << "the side walls carry no stress to hold";
+    ASSERT_GT(before, 500.0 * 0.06 * 0.06) << "the side walls carry no stress to hold";
     if (stress_controlled) {
       const auto targets = scene.hold_side_stresses();
       EXPECT_GT(targets[0], 0.0);
@@ -147,11 +146,11 @@ TEST(ServoWall, StressControlledSidesHoldTheirStressWhenTheSurchargeDoubles) {
     box.run_for(0.1);
     const double after = box.mean_over(2000, mean_sides);
     if (stress_controlled) {
-      EXPECT_NEAR(after / before, 1.0, 0.05) << before << " Pa -> " << after << " Pa";
+      EXPECT_NEAR(after / before, 1.0, 0.05) << before << " N -> " << after << " N";
       EXPECT_LT(scene.wall(3).point().y(), 0.0) << "the y- wall did not move out";
       EXPECT_GT(scene.wall(4).point().y(), 0.06) << "the y+ wall did not move out";
     } else {
-      EXPECT_GT(after / before, 1.05) << before << " Pa -> " << after << " Pa with fixed sides";
+      EXPECT_GT(after / before, 1.05) << before << " N -> " << after << " N with fixed sides";
     }
   }
 }
@@ -164,7 +163,7 @@ namespace {
 
 // [dem.pull] front_wall = "stress": the front wall (x+) holds the stress it
 // carries once told, as the sides do (the test above, its tolerance and its
-// reason): doubling the surcharge leaves its stress within 5 % of the one it
+// reason): doubling the surcharge leaves its force within 5 % of the one it
 // holds and moves it out; fixed, it refuses to hold. The held stress is the
 // one the wall carries at that step, which one wall's contacts make scatter
 // by some 20 % about its mean (the sides above average two walls).
@@ -176,13 +175,14 @@ TEST(ServoWall, AStressControlledFrontWallHoldsItsStressWhenTheSurchargeDoubles)
   const double before = box.mean_over(500, [&] { return scene.front_stress(); });
   ASSERT_GT(before, 500.0) << "the front wall carries no stress to hold";
   const double target = scene.hold_front_stress();
+  const double held_force = target * scene.end_area();
   EXPECT_NEAR(target / before, 1.0, 0.25) << "the held stress is not the one the wall carried";
   StressServoSettings doubled = box.servo;
   doubled.target_stress = 2.0 * box.servo.target_stress;
   scene.servo_top()->control_stress(doubled);
-  box.run_for(0.15);  // one wall follows the recompressed packing more slowly than two: +6 % after 0.1 s, +3 % after 0.13 s
-  const double after = box.mean_over(2000, [&] { return scene.front_stress(); });
-  EXPECT_NEAR(after / target, 1.0, 0.05) << "held " << target << " Pa, carries " << after << " Pa";
+  box.run_for(0.1);
+  const double after = box.mean_over(2000, [&] { return scene.wall(2).normal_force(); });
+  EXPECT_NEAR(after / held_force, 1.0, 0.05) << "held " << held_force << " N, carries " << after << " N";
   EXPECT_GT(scene.wall(2).point().x(), 0.06) << "the front wall did not move out";
   SmallServoBox fixed(false, false);
   EXPECT_THROW(fixed.scene->hold_front_stress(), std::logic_error);

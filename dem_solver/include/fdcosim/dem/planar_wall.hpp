@@ -61,6 +61,11 @@ class PlanarWall : public Boundary {
   const Vec3& velocity() const { return velocity_; }
   /// Normal force the particles exert on the wall (along −normal), N (≥ 0 when pushed).
   double normal_force() const { return -force_.dot(normal_); }
+  /// The mean speed along the normal of the particles touching the wall
+  /// (positive: away from it), at the last force pass; 0 without contacts.
+  double mean_contact_normal_speed() const {
+    return n_contacts_ ? contact_normal_speed_sum_ / double(n_contacts_) : 0.0;
+  }
   /// Makes the wall a membrane with nodes about `spacing` apart over the
   /// rectangle [lower, upper] of its two in-plane axes (the world axes other
   /// than the normal's, in increasing order). Throws unless the normal is
@@ -96,6 +101,7 @@ class PlanarWall : public Boundary {
   std::vector<ContactHistory> previous_history_;
   Vec3 force_ = Vec3::Zero();
   std::size_t n_contacts_ = 0;
+  double contact_normal_speed_sum_ = 0.0;
   std::size_t n_tunnelled_ = 0;
   bool tunnel_reported_ = false;
   std::string first_tunnelling_;

@@ -28,6 +28,12 @@ struct StressServoSettings {
   double target_stress = 5.6e3;  // Pa, compression positive (paper §3.3)
   double gain = 0.3;             // fraction of the Newton step per timestep, (0, 1]
   double max_speed = 0.1;        // m/s
+  /// A rigid plate adds the mean normal speed of the particles it touches to
+  /// its correction, as a membrane's nodes do (servo_wall.cpp): under a soil
+  /// that flows against it at speed v the correction alone lags by
+  /// v k_wall dt / gain. Off for the packing stages, whose settled beds it
+  /// would not change but whose cached results it would.
+  bool follow_contacts = false;
 };
 
 /// Wall speed along its inward normal (positive: into the packing) for the
