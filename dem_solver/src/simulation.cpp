@@ -128,6 +128,7 @@ void Simulation::run(std::int64_t n_steps) {
 
 void Simulation::reset_energy() {
   energy_ = EnergyLedger{};
+  absolute_work_ = 0.0;
   double kinetic = 0.0;
   for (std::size_t i = 0; i < particles_.size(); ++i)
     kinetic += 0.5 * particles_.mass(i) * particles_.velocity[i].squaredNorm() +
@@ -208,9 +209,28 @@ void Simulation::finish_step() {
   if (energy != nullptr) {
     energy_.clear_held();
     energy_.add(step_energy_);
+    absolute_work_ += std::abs(step_energy_.gravity_work) + std::abs(step_energy_.boundary_work);
+    stop_on_kinetic_energy_growth();
     const std::int64_t interval = settings_.energy_sample_interval;
     if (interval > 0 && step_ % interval == 0) energy_series_.push_back({step_, time_, energy_});
   }
+}
+
+void Simulation::stop_on_kinetic_energy_growth() const {
+  const double paid = energy_.initial + absolute_work_;
+  if (!(energy_.kinetic() > kinetic_energy_growth_limit * paid + 1e-300)) return;
+  std::size_t fastest = 0;
+  for (std::size_t i = 1; i < particles_.size(); ++i)
+    if (particles_.velocity[i].squaredNorm() > particles_.velocity[fastest].squaredNorm()) fastest = i;
+  std::ostringstream message;
+  message << "DEM: the grains' kinetic energy " << energy_.kinetic() << " J at step " << step_ << " (t = " << time_
+          << " s) is more than " << kinetic_energy_growth_limit << " times what could have paid for it ("
+          << paid << " J: " << energy_.initial << " J held at the start and " << absolute_work_
+          << " J of work by gravity and the boundaries): the integration is unstable (timestep "
+          << dt_ << " s against the stable " << stable_timestep() << " s, or contacts out of the linear law's range);"
+          << " the fastest grain is " << particles_.id[fastest] << " at "
+          << particles_.velocity[fastest].norm() << " m/s";
+  throw std::runtime_error(message.str());
 }
 
 void Simulation::stop_on_non_finite_state() const {

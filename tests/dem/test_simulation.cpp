@@ -264,5 +264,46 @@ TEST(Simulation, ATunnelledGrainStopsTheStepNamingTheWall) {
   }
 }
 
+// Kinetic energy without work to pay for it (Simulation::
+// kinetic_energy_growth_limit): the settled bed of the deposition, its step
+// then raised to 8 times its stable one (4 times the leapfrog's limit 2/ω at the default safety 0.5), blows up a little more each step;
+// the ledger sees the grains' kinetic energy pass 10 times what the start
+// and the work since could have given, and the step stops with the energy,
+// the work and the step named. At the stable step the same bed runs on
+// (its kinetic energy stays orders of magnitude below the limit).
+// Without the detector the unstable bed runs for as many steps without a
+// word (no grain is NaN yet, and the pulls' speed guard is not on here).
+TEST(Simulation, KineticEnergyWithoutWorkStopsTheStep) {
+  for (const bool unstable : {true, false}) {
+    for (const bool track : {true, false}) {
+      if (!unstable && !track) continue;
+      auto sim = deposition(1, false, false);
+      sim->run(static_cast<std::int64_t>(0.3 / sim->timestep()));  // the bed settles
+      sim->set_energy_tracking(track);
+      const double stable = sim->timestep();
+      if (unstable) sim->set_timestep(8.0 * stable);
+      std::string message;
+      std::int64_t steps = 0;
+      try {
+        for (; steps < 3000; ++steps) sim->step();
+      } catch (const std::runtime_error& error) {
+        message = error.what();
+      }
+      if (unstable && track) {
+        EXPECT_NE(message.find("kinetic energy"), std::string::npos) << message;
+        EXPECT_NE(message.find("the integration is unstable"), std::string::npos) << message;
+        EXPECT_LT(steps, 3000);
+        std::cout << "stopped after " << steps << " steps at 8x the stable step: " << message << "\n";
+      } else if (unstable) {
+        EXPECT_EQ(message.find("kinetic energy"), std::string::npos) << message;
+      } else {
+        EXPECT_TRUE(message.empty()) << message;
+        EXPECT_LT(sim->energy().kinetic(), 1e-3 * Simulation::kinetic_energy_growth_limit *
+                                               (sim->energy().initial + 1e-300) + 1.0);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace fdcosim::dem

@@ -126,6 +126,15 @@ class Simulation {
   /// (the default; the coupled and rigid-pipe pulls set 0.1).
   void set_overlap_limit(double fraction);
   double overlap_limit() const { return overlap_limit_; }
+  /// With the energy bookkeeping on (track_energy, set_energy_tracking), the
+  /// step stops when the grains' kinetic energy exceeds `kinetic_energy_growth_limit`
+  /// times everything that could have paid for it: the energy held at the
+  /// start plus the work of gravity and of the boundaries, each step's in
+  /// absolute value. A stable leapfrog cannot do that (the balance closes to
+  /// its discretisation error, energy.hpp); a step above the stable one, or
+  /// a contact law out of its range, grows the energy of many grains at once
+  /// before any one of them is fast enough for the speed guard.
+  static constexpr double kinetic_energy_growth_limit = 10.0;  // as the FE's (explicit_solver.hpp)
   /// The run stops when more grains than `limit` have tunnelled through a
   /// boundary (Boundary::n_tunnelled: a grain found behind a wall or across
   /// the pipe surface, whose contact is lost). Default: no limit.
@@ -183,6 +192,7 @@ class Simulation {
   void stop_on_deep_overlap() const;
   bool any_overlap_beyond_limit() const;
   void stop_on_tunnelling() const;
+  void stop_on_kinetic_energy_growth() const;
   void integrate(EnergyLedger* energy);
 
   ParticleStore particles_;
@@ -196,6 +206,7 @@ class Simulation {
   std::vector<double> displacement_at_prepare_;  // per external boundary, at prepare_step()
   bool step_prepared_ = false;
   EnergyLedger step_energy_;
+  double absolute_work_ = 0.0;  // Σ |work of gravity and boundaries| per step since reset_energy()
   double dt_ = 0.0;
   double time_ = 0.0;
   std::int64_t step_ = 0;
