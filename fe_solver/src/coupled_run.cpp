@@ -45,6 +45,12 @@ void gather_interface(const PipeModel& model, const ExplicitSolver& solver, std:
 int run_coupled(const std::filesystem::path& case_path, const std::string& endpoint,
                 const std::filesystem::path& output_dir) {
   const casefile::CaseFile file = casefile::CaseFile::load(case_path);
+  // The coupler sets the FE's step from its stable-step bound (HELLO) and
+  // [coupling] safety; the standalone run's fraction of that bound is not used.
+  if (const auto timestep = file.root().section("fe").optional_section("timestep"))
+    timestep->refuse_unless("safety", false,
+                            "a coupled run, whose coupler sets the FE's step from its stable-step bound and "
+                            "[coupling] safety (and fe_subcycling)");
   PipeSimulation simulation(read_fe_settings(file.root().section("fe")));
   simulation.set_step_owned_by_coupler(true);
   const PipeModel& model = simulation.model();

@@ -123,5 +123,27 @@ TEST(CoupledRun, ReactionBalancesTheForcesReceivedFromTheCoupler) { run_against_
 
 TEST(CoupledRun, SubcyclesInsideTheDemStep) { run_against_stand_in(true); }
 
+// [fe.timestep] safety sets the standalone FE's step as a fraction of its
+// stable-step bound; in a coupled run the coupler sets the step from that
+// bound and [coupling] safety, so the key would be silently ignored: it is
+// refused before anything connects, naming the key and what overrides it.
+TEST(CoupledRun, RefusesTheStandaloneTimestepSafety) {
+  const auto folder = std::filesystem::temp_directory_path() / ("fdcosim_fe_safety_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(folder);
+  {
+    std::ofstream toml(folder / "case.toml");
+    toml << "[case]\nname = \"fe_safety\"\n[fe.timestep]\nsafety = 0.5\n";
+  }
+  std::string message;
+  try {
+    run_coupled(folder, "tcp://127.0.0.1:9", folder / "fe");
+  } catch (const std::exception& error) {
+    message = error.what();
+  }
+  EXPECT_NE(message.find("fe.timestep.safety"), std::string::npos) << message;
+  EXPECT_NE(message.find("[coupling] safety"), std::string::npos) << message;
+  std::filesystem::remove_all(folder);
+}
+
 }  // namespace
 }  // namespace fdcosim::fe
