@@ -25,7 +25,7 @@ import json
 import os
 import sys
 
-TOLERANCE = 0.01  # of the work put in: tests/end_to_end/test_pullout_end_to_end.py, docs/stability.md
+TOLERANCE = 0.01  # of the energy in play: tests/end_to_end/test_pullout_end_to_end.py, docs/stability.md
 
 
 def _fe_ledger(results):
@@ -77,7 +77,10 @@ def coupled_energy_balance(results):
                    - fe["actuator_work"] - fe["load_work"])
     mismatch = fe["load_work"] + dem["interface_work"]
     residual = fe_residual + dem["balance_error"] + mismatch
-    scale = sum(abs(w) for w in work_in.values())
+    # The energy in play: the work put in and what the pipe and the soil held
+    # at the start (a settled bed under its surcharge holds more than a hold
+    # without a pull puts in).
+    scale = sum(abs(w) for w in work_in.values()) + fe["initial"] + dem["initial"]
     return {
         "time_s": fe["time"],
         "work_in_J": work_in,
@@ -89,6 +92,7 @@ def coupled_energy_balance(results):
         "dem_residual_J": dem["balance_error"],
         "interface_mismatch_J": mismatch,
         "residual_J": residual,
+        "energy_in_play_J": scale,
         "relative_residual": residual / scale if scale > 0.0 else float("nan"),
         "tolerance": TOLERANCE,
     }
@@ -101,7 +105,8 @@ def balance_line(balance):
     return ("Energy balance at t = %.3f s (tools/energy_balance.py): the pull put in %.3g J, gravity %.3g J and the "
             "walls %.3g J; the pipe holds %.3g J of strain and %.2g J of kinetic energy and its damping took %.3g J; "
             "the soil's contacts dissipated %.3g J by friction and %.3g J by rolling, its damping %.3g J, and its "
-            "stored energy changed by %.3g J. Residual %.2g J, %.2g %% of the work put in (FE %.2g J, DEM %.2g J, "
+            "stored energy changed by %.3g J. Residual %.2g J, %.2g %% of the energy in play (the work put in and "
+            "the energy held at the start; FE %.2g J, DEM %.2g J, "
             "interface %.2g J): %s." % (
                 balance["time_s"], w["pull"], w["gravity"], w["walls"], p["strain"], p["kinetic"], p["damping"],
                 s["friction"], s["rolling"], s["damping"], s["stored_change"], balance["residual_J"],

@@ -33,7 +33,8 @@ coupler, the FE and the DEM process, checked against physical invariants:
    within 30 % of the surcharge plus half the soil's weight per area.
 9. The coupled energy balance closes (tools/energy_balance.py): the work of
    the pull, of gravity and of the walls equals what the pipe and the soil
-   hold and dissipated within 1 % of the work put in. Each solver's ledger
+   hold and dissipated within 1 % of the energy in play (the work put in
+   and the energy held at the start). Each solver's ledger
    closes to its time discretisation and the serial coupling's interface
    work cancels to its own; measured 0.04 %, so 1 % leaves a margin of 25,
    and any term left out or counted twice (the pipe's damping is 10 % of the
@@ -250,7 +251,7 @@ def main():
     with open(os.path.join(first, "summary.json")) as fh:
         balance = json.load(fh).get("energy_balance")
     check(balance is not None and abs(balance["relative_residual"]) <= 0.01 and balance["work_in_J"]["pull"] > 0.0,
-          "coupled energy balance closes within 1 %% of the work put in: %s" % (
+          "coupled energy balance closes within 1 %% of the energy in play: %s" % (
               "%.3g %% (FE %.2g J, DEM %.2g J, interface %.2g J)" % (
                   100.0 * balance["relative_residual"], balance["fe_residual_J"], balance["dem_residual_J"],
                   balance["interface_mismatch_J"]) if balance else "missing"))
