@@ -105,20 +105,9 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     const LeadingEnd leading_end(start.vertex_coordinates);
     double leading_end_displacement = 0.0;
     bool walls_held = false;
-    if (settings.front_opening_radius > 0.0) {
-      // About the pipe's axis as the FE places it (the mean y, z of its surface's vertices).
-      const std::vector<double>& v = start.vertex_coordinates;
-      double y = 0.0, z = 0.0;
-      for (std::size_t k = 0; k < v.size(); k += 3) {
-        y += v[k + 1];
-        z += v[k + 2];
-      }
-      const double n_vertices = double(v.size() / 3);
-      PlanarWall& front = soil.box().wall(2);
-      front.set_opening(Vec3(front.point().x(), y / n_vertices, z / n_vertices), settings.front_opening_radius);
-      std::cout << "front wall: an opening of radius " << settings.front_opening_radius << " m about y = "
-                << y / n_vertices << ", z = " << z / n_vertices << " m" << std::endl;
-    }
+    if (settings.front_opening_radius > 0.0)  // cut by attach_interface about the FE pipe's axis
+      std::cout << "front wall: an opening of radius " << settings.front_opening_radius
+                << " m about the pipe's axis" << std::endl;
     TimeSeries series(results / "dem_interface.csv", results / "dem_interface.h5",
                       {"time", "force_x", "force_y", "force_z", "n_contacts", "normal_force_sum", "top_stress",
                        "side_stress_y_min", "side_stress_y_max", "front_stress", "tunnelled",

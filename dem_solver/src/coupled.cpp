@@ -11,11 +11,24 @@ namespace fdcosim::dem {
 CoupledSoil::CoupledSoil(const SceneSettings& settings, const Packing& packing)
     : model_(make_scene_model(settings, packing, /*rigid_pipe=*/false, packing.box)),
       stand_in_around_(settings.has_pipe ? settings.pipe_n_around : 0),
-      stand_in_radius_(settings.pipe_radius) {
+      stand_in_radius_(settings.pipe_radius),
+      front_opening_radius_(settings.front_opening_radius) {
   apply_pull_guards(settings, *model_.simulation);
 }
 
-void CoupledSoil::refuse_surface_unlike_stand_in(const std::vector<double>& coordinates) const {
+CoupledSoil::Tube CoupledSoil::tube_of(const std::vector<double>& coordinates) {
+  Tube tube;
+  const std::size_t n = coordinates.size() / 3;
+  for (std::size_t v = 0; v < n; ++v) {
+    tube.y += coordinates[3 * v + 1] / double(n);
+    tube.z += coordinates[3 * v + 2] / double(n);
+    tube.x_min = std::min(tube.x_min, coordinates[3 * v]);
+    tube.x_max = std::max(tube.x_max, coordinates[3 * v]);
+  }
+  return tube;
+}
+
+void CoupledSoil::refuse_surface_unlike_stand_in(const std::vector<double>& coordinates, const Tube& tube) const {
   // The packing stage settles the grains on a stand-in pipe of n flat facets
   // around, chords of the pipe's circle. The FE's outer surface has its own
   // vertices around (fe.degree x elements_around), all on the circle: with
@@ -25,14 +38,9 @@ void CoupledSoil::refuse_surface_unlike_stand_in(const std::vector<double>& coor
   // grain's radius, 253 J of kinetic energy in the pipe's first steps).
   const std::size_t n = coordinates.size() / 3;
   if (stand_in_around_ == 0 || n == 0) return;
-  double x_min = INFINITY, x_max = -INFINITY;
-  for (std::size_t v = 0; v < n; ++v) {
-    x_min = std::min(x_min, coordinates[3 * v]);
-    x_max = std::max(x_max, coordinates[3 * v]);
-  }
   std::size_t around = 0;  // the vertices of the ring at the trailing end
   for (std::size_t v = 0; v < n; ++v)
-    if (coordinates[3 * v] - x_min <= 1e-9 * (x_max - x_min)) ++around;
+    if (coordinates[3 * v] - tube.x_min <= 1e-9 * (tube.x_max - tube.x_min)) ++around;
   if (around == stand_in_around_) return;
   const std::vector<double>& radii = model_.simulation->particles().radius;
   const double r_min = radii.empty() ? stand_in_radius_ : *std::min_element(radii.begin(), radii.end());
@@ -49,20 +57,14 @@ void CoupledSoil::refuse_surface_unlike_stand_in(const std::vector<double>& coor
   throw std::invalid_argument(message.str());
 }
 
-void CoupledSoil::refuse_grains_inside(const std::vector<double>& coordinates) const {
+void CoupledSoil::refuse_grains_inside(const std::vector<double>& coordinates, const Tube& tube) const {
   // The pipe's outer surface is a tube along x: its axis is the mean (y, z)
   // of the vertices, its radius the least distance of a vertex from it. A
   // surface that is not such a tube (radii differing by more than a half)
   // is left to the tunnelling count.
   const std::size_t n = coordinates.size() / 3;
   if (n == 0) return;
-  double y = 0.0, z = 0.0, x_min = INFINITY, x_max = -INFINITY;
-  for (std::size_t v = 0; v < n; ++v) {
-    y += coordinates[3 * v + 1] / double(n);
-    z += coordinates[3 * v + 2] / double(n);
-    x_min = std::min(x_min, coordinates[3 * v]);
-    x_max = std::max(x_max, coordinates[3 * v]);
-  }
+  const double y = tube.y, z = tube.z, x_min = tube.x_min, x_max = tube.x_max;
   double r_min = INFINITY, r_max = 0.0;
   for (std::size_t v = 0; v < n; ++v) {
     const double r = std::hypot(coordinates[3 * v + 1] - y, coordinates[3 * v + 2] - z);
@@ -104,8 +106,13 @@ void CoupledSoil::attach_interface(const std::vector<std::int64_t>& triangles,
       list[t][k] = static_cast<std::uint32_t>(v);
     }
   }
-  refuse_surface_unlike_stand_in(coordinates);
-  refuse_grains_inside(coordinates);
+  const Tube tube = tube_of(coordinates);
+  refuse_surface_unlike_stand_in(coordinates, tube);
+  refuse_grains_inside(coordinates, tube);
+  if (front_opening_radius_ > 0.0) {
+    PlanarWall& front = model_.box->wall(2);
+    front.set_opening(Vec3(front.point().x(), tube.y, tube.z), front_opening_radius_);
+  }
   auto surface = std::make_unique<TriangleSurface>("interface", n_vertices, std::move(list),
                                                    model_.materials.interface);
   const std::vector<double> zero(coordinates.size(), 0.0);

@@ -188,10 +188,10 @@ void PlanarWall::add_forces_kernel(ParticleStore& particles, const StepContext& 
     particles.force[i] -= response.force_on_1;
     particles.torque[i] += arm * contact_normal.cross(response.force_on_1) + response.couple_on_2;
     force_ += response.force_on_1;
-    contact_normal_speed_sum_ += particles.velocity[i].dot(normal_);
+    const double normal_speed = particles.velocity[i].dot(normal_);
+    contact_normal_speed_sum_ += normal_speed;
     if (membrane_) {
-      membrane_->deposit(weights, -response.force_on_1.dot(normal_), stiffness.normal,
-                         particles.velocity[i].dot(normal_));
+      membrane_->deposit(weights, -response.force_on_1.dot(normal_), stiffness.normal, normal_speed);
     }
     if (context.energy != nullptr) {
       const ContactElasticEnergy held = contact_elastic_energy(stiffness, overlap, h);

@@ -18,6 +18,7 @@
 
 #include "fdcosim/dem/scenes.hpp"
 
+#include <cmath>
 #include <vector>
 
 namespace fdcosim::dem {
@@ -36,6 +37,8 @@ class CoupledSoil {
   /// inside the pipe the surface wraps is refused, naming it and where; so is
   /// a surface with another number of vertices around than the packing's
   /// stand-in pipe has facets (the grains settled on the stand-in's chords).
+  /// With [dem.pull] front_opening_radius, the front wall's opening is cut
+  /// about the surface's axis.
   void attach_interface(const std::vector<std::int64_t>& triangles,
                         const std::vector<double>& coordinates);
 
@@ -53,14 +56,21 @@ class CoupledSoil {
   TriangleSurface& interface() { return *interface_; }
 
  private:
-  void refuse_grains_inside(const std::vector<double>& coordinates) const;
-  void refuse_surface_unlike_stand_in(const std::vector<double>& coordinates) const;
+  /// The pipe's outer surface as a tube along x: its axis (the mean y, z of
+  /// the vertices) and its extent in x.
+  struct Tube {
+    double y = 0.0, z = 0.0, x_min = INFINITY, x_max = -INFINITY;
+  };
+  static Tube tube_of(const std::vector<double>& coordinates);
+  void refuse_grains_inside(const std::vector<double>& coordinates, const Tube& tube) const;
+  void refuse_surface_unlike_stand_in(const std::vector<double>& coordinates, const Tube& tube) const;
 
   SceneModel model_;
   TriangleSurface* interface_ = nullptr;
   std::vector<double> forces_;
   std::size_t stand_in_around_ = 0;  // facets around the packing's stand-in pipe (0: none)
   double stand_in_radius_ = 0.0;
+  double front_opening_radius_ = 0.0;
 };
 
 }  // namespace fdcosim::dem
