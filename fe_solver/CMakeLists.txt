@@ -14,7 +14,9 @@ set_target_properties(fdcosim_fe_mesh PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(fdcosim_fe STATIC
   src/materials/linear_elastic.cpp
+  src/materials/secant_modulus_law.cpp
   src/materials/kondner_hyperbolic.cpp
+  src/materials/strain_stiffening.cpp
   src/materials/material_registry.cpp
   src/incompatible_modes.cpp
   src/internal_force.cpp

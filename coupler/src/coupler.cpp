@@ -229,6 +229,11 @@ struct Coupler::Run {
     log << "fdcosim-coupler: coupling dt = " << step.dt << " s (" << to_string(config.coupling.scheme)
         << " scheme, FE subcycles " << fe_subcycles << "), " << n_steps << " steps to t = " << end_time << " s, "
         << map->n_triangles() << " interface triangles over " << map->n_vertices() << " vertices" << std::endl;
+    if (config.coupling.safety > 1.0)
+      log << "fdcosim-coupler: warning: [coupling] safety = " << config.coupling.safety
+          << " is above 1: the steps are past the stable steps the solvers reported (a stability study; each "
+             "solver's detector stops a blow-up)"
+          << std::endl;
     // The lagged schemes start with what a solver would have had before the
     // run: zero forces, and the pipe at rest where its hello put it.
     for (std::uint64_t step = 0; step < std::min<std::uint64_t>(force_lag(), n_steps); ++step)

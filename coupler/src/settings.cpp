@@ -83,8 +83,11 @@ CouplingSettings read_coupling_settings(const casefile::Section& root, bool coup
       "serial (Gauss-Seidel), parallel (Jacobi: the FE uses the DEM forces of the step before) or pipelined "
       "(the DEM sees the pipe one step late, the FE the forces two steps late, so no solver waits for the exchange)");
   settings.scheme = scheme == "serial" ? Scheme::serial : scheme == "parallel" ? Scheme::parallel : Scheme::pipelined;
-  settings.safety = coupling.number("safety", settings.safety, casefile::Range{0.0, 1.0, false, true},
-                                    "coupling dt as a fraction of the smaller stable step (YADE's default is 0.8)");
+  // Above 1 only for stability studies (cases/hard): the DEM's own
+  // timestep_safety goes to 2 for the same reason.
+  settings.safety = coupling.number("safety", settings.safety, casefile::Range{0.0, 2.0, false, true},
+                                    "coupling dt as a fraction of the smaller stable step (YADE's default is 0.8; "
+                                    "above 1 is past the solvers' stable steps, for stability studies)");
   settings.lag_compensation = coupling.boolean(
       "lag_compensation", false,
       "parallel / pipelined: extrapolate the DEM forces linearly over the lag, and (pipelined) send the DEM the FE "

@@ -12,6 +12,8 @@
 #include "fdcosim/dem/triaxial_case.hpp"
 #include "fdcosim/protocol/participant_link.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <iostream>
 #include <map>
 #include <optional>
@@ -75,6 +77,25 @@ std::filesystem::path output_dir(const casefile::CaseFile& file, const std::stri
 // The coupled pull-out: the packing comes from [dem.packing] file, or is
 // generated first (with a rigid pipe standing in for the FE pipe) into
 // DIR/packing.
+
+// The run's step against its stable step, and what the neighbour search
+// cost (a wide grading shortens the step and lengthens the search: the hard
+// case `wide-grading`, docs/stability.md).
+void report_run_cost(const Simulation& simulation, std::uint64_t n_steps, std::chrono::duration<double> elapsed) {
+  const auto& radius = simulation.particles().radius;
+  const auto [smallest, largest] = std::minmax_element(radius.begin(), radius.end());
+  const NeighbourSearch& search = simulation.neighbours();
+  std::cout << "fdcosim-dem: " << n_steps << " steps of " << simulation.timestep() << " s in " << elapsed.count()
+            << " s; stable step " << simulation.stable_timestep() << " s ([dem] timestep_safety x the smaller of the "
+            << "p-wave step " << simulation.p_wave_timestep() << " s and the contact step "
+            << simulation.contact_timestep() << " s); grains " << radius.size() << ", radii "
+            << *smallest << " to " << *largest << " m (1:" << *largest / *smallest << "); neighbour search "
+            << search.n_rebuilds() << " rebuilds in " << search.rebuild_seconds() << " s ("
+            << 100.0 * search.rebuild_seconds() / std::max(elapsed.count(), 1e-12) << " % of the run), "
+            << search.pairs().n_pairs() << " pairs listed (" << 2.0 * double(search.pairs().n_pairs()) / double(radius.size())
+            << " per grain)" << std::endl;
+}
+
 int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, const std::string& endpoint,
                 const std::filesystem::path& out) {
   std::filesystem::create_directories(out);
@@ -127,6 +148,7 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     }
     const auto record_every = std::max<std::uint64_t>(1, std::uint64_t(settings.record_interval / link.dt()));
     double t = 0.0;
+    const auto run_start = std::chrono::steady_clock::now();
     for (std::uint64_t n = 0; n < link.n_steps(); ++n) {
       // The grains' own forces of step n while the FE computes the positions
       // of t_n (coupler/README.md, "overlap"); a timestep change reaches the
@@ -179,6 +201,7 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
       }
     }
     link.send_done(link.n_steps(), t);
+    report_run_cost(soil.simulation(), link.n_steps(), std::chrono::steady_clock::now() - run_start);
     series.close();
     if (energy_series) energy_series->close();
     if (settings.snapshots) {

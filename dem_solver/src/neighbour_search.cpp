@@ -1,6 +1,7 @@
 #include <fdcosim/dem/neighbour_search.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -25,6 +26,7 @@ NeighbourSearch::NeighbourSearch(double skin) : skin_(skin) {
 }
 
 void NeighbourSearch::rebuild(ParticleStore& particles, int n_threads, const std::vector<char>* keep) {
+  const auto start = std::chrono::steady_clock::now();
   n_threads_ = std::max(1, n_threads);
   sort_into_cells(particles, keep);
   build_rows(particles);
@@ -32,6 +34,7 @@ void NeighbourSearch::rebuild(ParticleStore& particles, int n_threads, const std
   partition_rows(n_threads);
   reference_position_ = particles.position;
   ++n_rebuilds_;
+  rebuild_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 // Lays the grid over the (kept) particles and re-sorts them into cell order.

@@ -45,8 +45,8 @@ void gather_interface(const PipeModel& model, const ExplicitSolver& solver, std:
 int run_coupled(const std::filesystem::path& case_path, const std::string& endpoint,
                 const std::filesystem::path& output_dir) {
   const casefile::CaseFile file = casefile::CaseFile::load(case_path);
-  // The coupler sets the FE's step from its stable-step bound (HELLO) and
-  // [coupling] safety; the standalone run's fraction of that bound is not used.
+  // The coupler sets the FE's step from its stable step (HELLO; [fe.timestep]
+  // basis) and [coupling] safety; the standalone run's fraction is not used.
   if (const auto timestep = file.root().section("fe").optional_section("timestep"))
     timestep->refuse_unless("safety", false,
                             "a coupled run, whose coupler sets the FE's step from its stable-step bound and "
@@ -56,7 +56,7 @@ int run_coupled(const std::filesystem::path& case_path, const std::string& endpo
   const PipeModel& model = simulation.model();
   protocol::ParticipantLink link(protocol::Role::fe, endpoint, "fdcosim-fe", FDCOSIM_VERSION);
   const protocol::InterfaceMesh mesh = interface_mesh(model);
-  const protocol::StartInfo start = link.hello(simulation.last_stable_step_bound(), &mesh);
+  const protocol::StartInfo start = link.hello(simulation.last_stable_step(), &mesh);
   const std::filesystem::path directory = output_dir.empty() ? std::filesystem::path(start.output_dir) : output_dir;
 
   ResultsWriter writer(directory, model);
@@ -64,8 +64,9 @@ int run_coupled(const std::filesystem::path& case_path, const std::string& endpo
   writer.run_attribute("case", file.file().string());
   RunRecorder recorder(simulation, writer, std::max(start.end_time / 2000.0, start.dt));
   std::cout << "fdcosim-fe: coupled at " << endpoint << ": dt = " << link.dt() << " s, " << link.subcycles()
-            << " FE substeps, " << link.n_steps() << " steps, stable-step bound "
-            << simulation.last_stable_step_bound() << " s" << std::endl;
+            << " FE substeps (" << link.dt() / link.subcycles() / simulation.last_stable_step()
+            << " x the stable step), " << link.n_steps() << " steps, stable step " << simulation.last_stable_step()
+            << " s (basis " << to_string(simulation.settings().timestep.basis) << ")" << std::endl;
   const std::size_t n_interface = model.interface.nodes.size();
   std::vector<double> positions(3 * n_interface), velocities(3 * n_interface);
   // The soil load before the pull (Table 3): the mean nodal force over the
@@ -110,7 +111,7 @@ int run_coupled(const std::filesystem::path& case_path, const std::string& endpo
       for (std::uint32_t k = 0; k < link.subcycles(); ++k)
         shrank |= simulation.advance(forces.forces.data(), /*defer_internal_force=*/k + 1 == link.subcycles());
       t += link.dt();
-      if (shrank) link.send_timestep_update(n, t, simulation.last_stable_step_bound());
+      if (shrank) link.send_timestep_update(n, t, simulation.last_stable_step());
     }
     simulation.complete_step();
     recorder.record();

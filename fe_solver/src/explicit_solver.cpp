@@ -166,9 +166,11 @@ void ExplicitSolver::check_stability() const {
   message << "explicit FE integration is unstable at step " << step_count_ << " (t = " << time_
           << " s): kinetic energy " << half_step_kinetic_ << " J exceeds ten times the work put into the pipe ("
           << absolute_work_ + energies_.initial << " J); time step dt = " << dt_ << " s";
-  if (stable_step_bound_ > 0.0)
-    message << " against the stable-step bound " << stable_step_bound_ << " s of paper eq. (10)-(11)";
-  message << ". Lower [fe.timestep] safety or check the material and mesh.";
+  if (stable_step_ > 0.0)
+    message << " = " << dt_ / stable_step_ << " x " << stable_step_name_ << " (" << stable_step_
+            << " s, evaluated at step " << stable_step_evaluated_at_ << ")";
+  message << ". Lower [fe.timestep] safety (in a coupled run, [coupling] safety), re-evaluate the stable step more "
+             "often if the material stiffens ([fe.timestep] recompute_every), or check the material and mesh.";
   throw InstabilityError(message.str());
 }
 

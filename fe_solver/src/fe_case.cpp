@@ -53,6 +53,8 @@ const char* to_string(EndSupport support) {
   return "?";
 }
 
+const char* to_string(StepBasis basis) { return basis == StepBasis::bound ? "bound" : "eigenvalue"; }
+
 FeSettings read_fe_settings(const Section& fe) {
   FeSettings settings;
   const auto degree = unsigned(fe.integer("degree", 1, 1, 2, "element degree: 1 = 8-node hexahedra (paper), 2 = 27-node"));
@@ -99,7 +101,14 @@ FeSettings read_fe_settings(const Section& fe) {
   }
   if (const auto s = fe.optional_section("timestep")) {
     settings.timestep.safety = s->number("safety", 0.9, casefile::between(1e-6, 1.0),
-                                         "fraction of the eq. (10)-(11) stable step used");
+                                         "fraction of the stable step used (standalone runs)");
+    settings.timestep.basis =
+        s->text("basis", "bound", {"bound", "eigenvalue"},
+                "what the stable step is: bound (eq. (10)-(11) with Gershgorin's bound, safe by construction) or "
+                "eigenvalue (2 / sqrt(lambda_max) of the current tangent by Lanczos: the critical step itself)") ==
+                "bound"
+            ? StepBasis::bound
+            : StepBasis::eigenvalue;
     settings.timestep.recompute_every = std::size_t(s->integer(
         "recompute_every", 0, 0, 100000000, "steps between re-evaluations of the stable step (0 = automatic)"));
     s->finish();

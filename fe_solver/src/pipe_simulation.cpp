@@ -18,19 +18,25 @@ PipeSimulation::PipeSimulation(FeSettings settings)
   recompute_every_ = settings_.timestep.recompute_every ? settings_.timestep.recompute_every
                      : constant_tangent                 ? 0
                                                         : 2000;
-  solver_.set_time_step(settings_.timestep.safety * stable_step_bound());
+  solver_.set_time_step(settings_.timestep.safety * evaluate_stable_step());
 }
 
 double PipeSimulation::stable_step_bound() {
   assemble_tangent_stiffness(model_, solver_.internal_force_operator(), solver_.displacement().data(), stiffness_);
-  last_bound_ = stable_time_step(gershgorin_eigenvalue_bound(stiffness_, model_.lumped_mass, solver_.free_dofs()));
-  solver_.set_stable_step_bound(last_bound_);
-  return last_bound_;
+  return stable_time_step(gershgorin_eigenvalue_bound(stiffness_, model_.lumped_mass, solver_.free_dofs()));
 }
 
 double PipeSimulation::critical_step() {
   assemble_tangent_stiffness(model_, solver_.internal_force_operator(), solver_.displacement().data(), stiffness_);
   return stable_time_step(largest_eigenvalue(stiffness_, model_.lumped_mass, solver_.free_dofs()).value);
+}
+
+double PipeSimulation::evaluate_stable_step() {
+  const bool bound = settings_.timestep.basis == StepBasis::bound;
+  last_stable_step_ = bound ? stable_step_bound() : critical_step();
+  solver_.set_stable_step(last_stable_step_, bound ? "the stable-step bound of paper eq. (10)-(11)"
+                                                   : "the critical step 2/omega_max of the current tangent");
+  return last_stable_step_;
 }
 
 bool PipeSimulation::advance(const double* interface_forces, bool defer_internal_force) {
@@ -39,9 +45,22 @@ bool PipeSimulation::advance(const double* interface_forces, bool defer_internal
   const bool recompute = recompute_every_ != 0 && solver_.step_count() % recompute_every_ == 0;
   if (!defer_internal_force || recompute) solver_.update_internal_force();
   if (!recompute) return false;
-  const double safe = settings_.timestep.safety * stable_step_bound();
+  const double announced = last_stable_step_;
+  const double stable = evaluate_stable_step();
+  // A coupler sets the step from the stable step and its own safety: it is
+  // told of every fall of the stable step by more than 1 %, so that its
+  // safety holds throughout (it keeps its step when the fall does not need
+  // more substeps).
+  if (step_owned_by_coupler_) {
+    if (stable >= 0.99 * announced) {
+      last_stable_step_ = announced;
+      return false;
+    }
+    return true;
+  }
+  const double safe = settings_.timestep.safety * stable;
   if (safe >= solver_.time_step()) return false;
-  if (!step_owned_by_coupler_) solver_.set_time_step(safe);
+  solver_.set_time_step(safe);
   return true;
 }
 

@@ -24,7 +24,8 @@ RunRecorder::RunRecorder(PipeSimulation& simulation, ResultsWriter& writer, doub
   writer.run_attribute("leading_end", to_string(s.leading_end));
   writer.run_attribute("trailing_end", to_string(s.trailing_end));
   writer.run_attribute("gauge_position", s.pipe.length - s.output.gauge_distance);
-  writer.run_attribute("stable_step_bound", simulation.last_stable_step_bound());
+  writer.run_attribute("stable_step", simulation.last_stable_step());
+  writer.run_attribute("stable_step_basis", to_string(s.timestep.basis));
   writer.run_attribute("axial_shear", s.loads.axial_shear);
   writer.run_attribute("youngs_modulus", s.material->initial_youngs_modulus());
   writer.run_attribute("pull_speed", s.pull.speed);

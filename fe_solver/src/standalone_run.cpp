@@ -36,7 +36,8 @@ int run_standalone(const std::filesystem::path& case_path, const std::filesystem
   RunRecorder recorder(simulation, writer, interval);
   std::cout << "fdcosim-fe: " << simulation.model().n_elements << " elements, " << simulation.model().n_nodes
             << " nodes, " << s.material->describe() << ", c = " << c << " 1/s, dt = " << dt
-            << " s (eq. 10-11 bound " << simulation.last_stable_step_bound() << " s), up to " << n_steps
+            << " s (stable step " << simulation.last_stable_step() << " s on basis "
+            << to_string(s.timestep.basis) << "), up to " << n_steps
             << " steps (" << duration << " s)" << std::endl;
 
   auto last_report = std::chrono::steady_clock::now();

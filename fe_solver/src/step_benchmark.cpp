@@ -23,7 +23,7 @@ StepBenchmark run_step_benchmark(FeSettings settings, std::size_t steps) {
   result.n_dofs = simulation.model().n_dofs();
   result.material = simulation.settings().material->name();
   result.steps = steps;
-  result.dt_bound = simulation.last_stable_step_bound();
+  result.dt_bound = simulation.stable_step_bound();
   result.dt_critical = simulation.critical_step();
   for (int warm_up = 0; warm_up < 20; ++warm_up) simulation.advance();
   // CPU time of this thread (the machine may be shared) and wall time.

@@ -37,8 +37,8 @@ TEST(Settings, DefaultsOfACoupledCase) {
 TEST(Settings, ErrorsNameKeyValueAndExpectation) {
   EXPECT_NE(error_of("[case]\nname=\"x\"\n[coupling]\nend_time=1\nscheme=\"jacobi\"\n").find("coupling.scheme"),
             std::string::npos);
-  const std::string safety = error_of("[case]\nname=\"x\"\n[coupling]\nend_time=1\nsafety=1.5\n");
-  EXPECT_NE(safety.find("coupling.safety = 1.5"), std::string::npos) << safety;
+  const std::string safety = error_of("[case]\nname=\"x\"\n[coupling]\nend_time=1\nsafety=2.5\n");
+  EXPECT_NE(safety.find("coupling.safety = 2.5"), std::string::npos) << safety;
   const std::string unknown = error_of("[case]\nname=\"x\"\n[coupling]\nend_time=1\ntimestep=3\n");
   EXPECT_NE(unknown.find("coupling.timestep"), std::string::npos) << unknown;
   const std::string length = error_of("[case]\nname=\"x\"\n[coupling]\nscheme=\"parallel\"\naccept_lag_error=true\n");

@@ -19,7 +19,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <unistd.h>
 
@@ -28,11 +30,25 @@ namespace {
 
 constexpr double total_axial_force = -2000.0;  // N, against the pull (tension in the pipe)
 
+struct StandInRun {
+  bool subcycling = false;
+  double safety = 0.8;
+  std::string timestep;       // the [fe.timestep] section's lines
+  double dem_stable_dt = 1.5e-5;
+};
+
+struct StandInOutcome {
+  int status = -1;
+  std::string fe_error, coupler_error, dem_error, fe_log, coupler_log;
+  double largest_radius_error = 0.0;
+  std::vector<double> pull_force;
+};
+
 // Runs the pipe against the stand-in; with `subcycling` the coupling step is
 // the stand-in's 15 us and the FE takes several substeps per coupling step.
-void run_against_stand_in(bool subcycling) {
+StandInOutcome run_against_stand_in(const StandInRun& run) {
   const auto folder = std::filesystem::temp_directory_path() /
-                      ("fdcosim_fe_coupled_" + std::to_string(::getpid()) + (subcycling ? "_sub" : ""));
+                      ("fdcosim_fe_coupled_" + std::to_string(::getpid()) + (run.subcycling ? "_sub" : ""));
   std::filesystem::create_directories(folder);
   {
     std::ofstream toml(folder / "case.toml");
@@ -40,8 +56,9 @@ void run_against_stand_in(bool subcycling) {
 name = "fe_coupled_test"
 [coupling]
 end_time = 0.012
-safety = 0.8
-fe_subcycling = )" << (subcycling ? "true" : "false") << R"(
+safety = )" << run.safety << R"(
+timeout = 5
+fe_subcycling = )" << (run.subcycling ? "true" : "false") << R"(
 [fe.pipe]
 length = 0.5
 elements_around = 8
@@ -51,6 +68,7 @@ leading_end = "axial"
 [fe.damping]
 ratio = 1.0
 )";
+    if (!run.timestep.empty()) toml << "[fe.timestep]\n" << run.timestep << "\n";
   }
   const casefile::CaseFile file = casefile::CaseFile::load(folder);
   coupler::CouplerConfig config;
@@ -61,21 +79,19 @@ ratio = 1.0
   zmq::context_t context;
   coupler::Coupler coupler(context, config);
   const std::string endpoint = coupler.bind("tcp://127.0.0.1:*");
-  std::string coupler_error;
+  StandInOutcome outcome;
   std::thread coupler_thread([&] {
     try {
       coupler.run();
     } catch (const std::exception& error) {
-      coupler_error = error.what();
+      outcome.coupler_error = error.what();
     }
   });
 
-  double largest_radius_error = 0.0;
-  std::string dem_error;
   std::thread dem_thread([&] {
     try {
       protocol::ParticipantLink link(protocol::Role::dem, endpoint, "stand-in-dem", "0");
-      const protocol::StartInfo start = link.hello(1.5e-5, nullptr);
+      const protocol::StartInfo start = link.hello(run.dem_stable_dt, nullptr);
       std::vector<double> forces(3 * start.n_vertices, 0.0);
       for (std::size_t v = 0; v < start.n_vertices; ++v) forces[3 * v] = total_axial_force / double(start.n_vertices);
       double t = 0.0;
@@ -84,44 +100,76 @@ ratio = 1.0
         if (n == 0)  // vertices 0..87 are the FE nodes (8 around x 11 along), then the 80 quad centres
           for (std::size_t v = 0; v < 88; ++v) {
             const double r = std::hypot(p.positions[3 * v + 1], p.positions[3 * v + 2]);
-            largest_radius_error = std::max(largest_radius_error, std::abs(r - 0.05715));
+            outcome.largest_radius_error = std::max(outcome.largest_radius_error, std::abs(r - 0.05715));
           }
         link.send_forces(n, t, forces);
         t += link.dt();
       }
       link.send_done(link.n_steps(), t);
     } catch (const std::exception& error) {
-      dem_error = error.what();
+      outcome.dem_error = error.what();
     }
   });
 
-  int status = -1;
   ::testing::internal::CaptureStdout();
   try {
-    status = run_coupled(folder, endpoint, folder / "fe");
+    outcome.status = run_coupled(folder, endpoint, folder / "fe");
   } catch (const std::exception& error) {
-    ADD_FAILURE() << "fe: " << error.what();
+    outcome.fe_error = error.what();
   }
-  const std::string fe_log = ::testing::internal::GetCapturedStdout();
+  outcome.fe_log = ::testing::internal::GetCapturedStdout();
   dem_thread.join();
   coupler_thread.join();
-  if (subcycling) {  // dt = 0.8 x 15 us = 12 us over 0.8 x the FE's 5.3 us bound: ceil(2.8) = 3 substeps
-    EXPECT_NE(fe_log.find("3 FE substeps"), std::string::npos) << fe_log;
-  }
-  EXPECT_EQ(status, 0);
-  EXPECT_EQ(coupler_error, "") << coupler_log.str();
-  EXPECT_EQ(dem_error, "");
-  EXPECT_LT(largest_radius_error, 1e-12);
-
-  const auto force = testing::read_dataset(folder / "fe" / "fe.h5", "/series/pull_force");
-  ASSERT_FALSE(force.empty());
-  EXPECT_NEAR(force.back() / -total_axial_force, 1.0, 0.01);
+  outcome.coupler_log = coupler_log.str();
+  outcome.pull_force = testing::read_dataset(folder / "fe" / "fe.h5", "/series/pull_force");
   std::filesystem::remove_all(folder);
+  return outcome;
 }
 
-TEST(CoupledRun, ReactionBalancesTheForcesReceivedFromTheCoupler) { run_against_stand_in(false); }
+void expect_reaction_balances(const StandInOutcome& outcome) {
+  EXPECT_EQ(outcome.status, 0);
+  EXPECT_EQ(outcome.fe_error, "");
+  EXPECT_EQ(outcome.coupler_error, "") << outcome.coupler_log;
+  EXPECT_EQ(outcome.dem_error, "");
+  EXPECT_LT(outcome.largest_radius_error, 1e-12);
+  ASSERT_FALSE(outcome.pull_force.empty());
+  EXPECT_NEAR(outcome.pull_force.back() / -total_axial_force, 1.0, 0.01);
+}
 
-TEST(CoupledRun, SubcyclesInsideTheDemStep) { run_against_stand_in(true); }
+TEST(CoupledRun, ReactionBalancesTheForcesReceivedFromTheCoupler) { expect_reaction_balances(run_against_stand_in({})); }
+
+TEST(CoupledRun, SubcyclesInsideTheDemStep) {
+  StandInRun run;
+  run.subcycling = true;
+  const StandInOutcome outcome = run_against_stand_in(run);
+  // dt = 0.8 x 15 us = 12 us over 0.8 x the FE's 5.3 us bound: ceil(2.8) = 3 substeps
+  EXPECT_NE(outcome.fe_log.find("3 FE substeps"), std::string::npos) << outcome.fe_log;
+  expect_reaction_balances(outcome);
+}
+
+// The FE's step at a fraction of its true critical step inside a coupled run
+// ([fe.timestep] basis = "eigenvalue", the stand-in's step 1 ms so that the
+// FE's sets the coupling step): central differences are stable up to exactly
+// 2 / omega_max, so 0.9 x runs to the balanced reaction and 1.05 x must be
+// stopped by the FE's energy detector (its highest mode grows ~1.9x a step),
+// naming the step against the critical step, and neither the coupler nor the
+// other participant may hang (the coupler's 5 s timeout bounds the test).
+TEST(CoupledRun, StepBelowTheCriticalStepRunsAndAboveItIsStopped) {
+  StandInRun run;
+  run.timestep = "basis = \"eigenvalue\"";
+  run.dem_stable_dt = 1e-3;
+  run.safety = 0.9;
+  const StandInOutcome below = run_against_stand_in(run);
+  EXPECT_NE(below.fe_log.find("(0.9 x the stable step)"), std::string::npos) << below.fe_log;
+  expect_reaction_balances(below);
+  run.safety = 1.05;
+  const StandInOutcome above = run_against_stand_in(run);
+  EXPECT_NE(above.fe_error.find("unstable"), std::string::npos) << above.fe_error;
+  EXPECT_NE(above.fe_error.find("1.05 x the critical step"), std::string::npos) << above.fe_error;
+  EXPECT_NE(above.coupler_log.find("warning: [coupling] safety = 1.05"), std::string::npos) << above.coupler_log;
+  EXPECT_NE(above.dem_error, "");  // told to stop, not left waiting
+  ASSERT_FALSE(above.pull_force.empty());  // what was written before the stop is kept
+}
 
 // [fe.timestep] safety sets the standalone FE's step as a fraction of its
 // stable-step bound; in a coupled run the coupler sets the step from that

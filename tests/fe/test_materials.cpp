@@ -3,6 +3,8 @@
 //   sigma = E_i eps / (1 + eta eps) with zero lateral stress; both are closed
 //   forms evaluated in a few operations, so they agree to round-off (1e-12).
 // - eta = 0 is the linear-elastic law: identical formulas, round-off (1e-12).
+// - The strain-stiffening law in uniaxial stress gives
+//   sigma = E_i (1 + kappa |eps|) eps, a closed form: round-off (1e-12).
 // - Tangents are the derivatives of the stresses: checked against central
 //   differences with step 1e-6 of the strain, truncation ~1e-10 relative;
 //   tolerance 1e-6.
@@ -10,6 +12,7 @@
 
 #include <fdcosim/fe/kondner_hyperbolic.hpp>
 #include <fdcosim/fe/linear_elastic.hpp>
+#include <fdcosim/fe/strain_stiffening.hpp>
 
 #include <gtest/gtest.h>
 
@@ -61,6 +64,19 @@ TEST(Kondner, EtaZeroIsLinearElastic) {
   }
 }
 
+TEST(StrainStiffening, UniaxialResponseStiffensLinearlyWithStrain) {
+  const double e_i = 550e6, nu = 0.46, kappa = 300.0;
+  const StrainStiffening law(e_i, nu, kappa);
+  for (double eps : {1e-5, 1e-3, 1.0 / 300.0, 0.01, 0.03}) {
+    const Sym6 sigma = law.stress(uniaxial_stress_strain(eps, nu), nullptr);
+    const double expected = e_i * (1.0 + kappa * eps) * eps;
+    EXPECT_NEAR(sigma[0] / expected, 1.0, 1e-12) << "eps = " << eps;
+    EXPECT_NEAR(sigma[1] / expected, 0.0, 1e-12);
+    const Sym6 compressed = law.stress(uniaxial_stress_strain(-eps, nu), nullptr);
+    EXPECT_NEAR(compressed[0] / -expected, 1.0, 1e-12);
+  }
+}
+
 void expect_tangent_is_derivative(const Material& law, const Sym6& eps) {
   Tangent81 tangent;
   law.tangent(eps, nullptr, tangent);
@@ -88,6 +104,7 @@ TEST(Materials, TangentsAreTheDerivativesOfTheStresses) {
   expect_tangent_is_derivative(LinearElastic(550e6, 0.46), eps);
   expect_tangent_is_derivative(KondnerHyperbolic(550e6, 0.46, 9.0), eps);
   expect_tangent_is_derivative(KondnerHyperbolic(550e6, 0.3, 25.0), eps);
+  expect_tangent_is_derivative(StrainStiffening(550e6, 0.46, 300.0), eps);
 }
 
 TEST(Materials, ChosenByNameInTheCase) {
@@ -120,8 +137,10 @@ TEST(Materials, ChosenByNameInTheCase) {
   } catch (const casefile::CaseError& error) {
     EXPECT_NE(std::string(error.what()).find("fe.material.law"), std::string::npos) << error.what();
   }
+  const FeSettings stiffening = settings_from("[fe.material]\nlaw = \"strain_stiffening\"\nkappa = 50\n");
+  EXPECT_EQ(stiffening.material->name(), "strain_stiffening");
   const auto names = material_law_names();
-  EXPECT_EQ(names.size(), 2u);
+  EXPECT_EQ(names.size(), 3u);
 }
 
 TEST(FeCase, BadValuesNameTheirKey) {

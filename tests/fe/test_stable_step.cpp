@@ -13,6 +13,7 @@
 #include "fe_test_support.hpp"
 
 #include <fdcosim/fe/pipe_simulation.hpp>
+#include <fdcosim/fe/strain_stiffening.hpp>
 #include <fdcosim/fe/symmetric_tensor.hpp>
 
 #include <gtest/gtest.h>
@@ -51,7 +52,7 @@ TEST(StableStep, GershgorinBoundHoldsForQuadraticElementsAndThickWalls) {
 }
 
 // A short pipe hit by a sudden end force (every mode excited), undamped.
-FeSettings step_loaded_pipe(double damping_ratio) {
+FeSettings step_loaded_pipe_with(const std::string& more, double damping_ratio = 0.0) {
   return testing::settings_from(R"(
 [fe.pipe]
 length = 0.5
@@ -63,8 +64,10 @@ trailing_end = "fixed"
 [fe.loads]
 end_force = 1000.0
 [fe.damping]
-ratio = )" + std::to_string(damping_ratio) + "\n");
+ratio = )" + std::to_string(damping_ratio) + "\n" + more);
 }
+
+FeSettings step_loaded_pipe(double damping_ratio) { return step_loaded_pipe_with("", damping_ratio); }
 
 void run_steps(PipeSimulation& simulation, std::size_t steps) {
   for (std::size_t s = 0; s < steps; ++s) simulation.advance();
@@ -82,6 +85,17 @@ TEST(StableStep, RunAboveTheCriticalStepIsDetected) {
       EXPECT_LT(simulation.solver().step_count(), 1000u);  // caught early, not after overflow
     }
   }
+}
+
+// [fe.timestep] basis = "eigenvalue" takes the step from Lanczos' largest
+// eigenvalue: safety 1 is the critical step itself (the same computation,
+// so to round-off), and the bound's step never exceeds it.
+TEST(StableStep, TheEigenvalueBasisIsTheCriticalStep) {
+  PipeSimulation critical(step_loaded_pipe_with("[fe.timestep]\nbasis = \"eigenvalue\"\nsafety = 1.0\n"));
+  EXPECT_NEAR(critical.time_step() / critical.critical_step(), 1.0, 1e-12);
+  EXPECT_NEAR(critical.last_stable_step() / critical.critical_step(), 1.0, 1e-12);
+  PipeSimulation bound(step_loaded_pipe_with("[fe.timestep]\nsafety = 1.0\n"));
+  EXPECT_LE(bound.time_step(), critical.time_step() * (1.0 + 1e-8));
 }
 
 // A NaN in the state (here a velocity at one node, as a NaN interface force
@@ -110,43 +124,6 @@ TEST(StableStep, RunBelowTheCriticalStepStaysBounded) {
   EXPECT_LT(std::abs(simulation.leading_end_displacement()), 2.2 * stretch);
 }
 
-// A test-only law that stiffens: sigma = (1 + k eps_eq) C0 : eps, with the
-// equivalent strain of the Kondner law (so E grows 4x at 1 % for k = 300).
-class StiffeningLaw final : public Material {
- public:
-  StiffeningLaw(double e, double nu, double k) : nu_(nu), k_(k), lame_(lame_constants(e, nu)), e_(e) {}
-  std::string name() const override { return "stiffening (test)"; }
-  double equivalent_strain(const Sym6& eps) const {
-    const Sym6 dev = deviator(eps);
-    return std::sqrt(1.5 * double_contraction(dev, dev)) / (1.0 + nu_);
-  }
-  Sym6 stress(const Sym6& eps, double*) const override {
-    Sym6 sigma = isotropic_stress(lame_.lambda, lame_.mu, eps);
-    for (double& v : sigma) v *= 1.0 + k_ * equivalent_strain(eps);
-    return sigma;
-  }
-  void tangent(const Sym6& eps, const double*, Tangent81& c) const override {
-    const double eq = equivalent_strain(eps);
-    c.fill(0.0);
-    add_isotropic_tangent(lame_.lambda, lame_.mu, 1.0 + k_ * eq, c);
-    if (eq <= 0.0) return;
-    const Sym6 linear = isotropic_stress(lame_.lambda, lame_.mu, eps), dev = deviator(eps);
-    const double factor = k_ * 1.5 / ((1.0 + nu_) * (1.0 + nu_) * eq);
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        for (int k = 0; k < 3; ++k)
-          for (int l = 0; l < 3; ++l) c[tangent_index(i, j, k, l)] += linear[sym_index(i, j)] * factor * dev[sym_index(k, l)];
-  }
-  double initial_youngs_modulus() const override { return e_; }
-  double poisson_ratio() const override { return nu_; }
-  std::string describe() const override { return name(); }
-
- private:
-  double nu_, k_;
-  LameConstants lame_;
-  double e_;
-};
-
 FeSettings stiffening_pull(std::size_t recompute_every) {
   FeSettings settings = testing::settings_from(R"(
 [fe.pipe]
@@ -162,7 +139,7 @@ target_displacement = 0.005
 ratio = 1.0
 [fe.timestep]
 recompute_every = )" + std::to_string(recompute_every) + "\n");
-  settings.material = std::make_unique<StiffeningLaw>(550e6, 0.46, 300.0);
+  settings.material = std::make_unique<StrainStiffening>(550e6, 0.46, 300.0);  // E 4x at 1 %
   return settings;
 }
 

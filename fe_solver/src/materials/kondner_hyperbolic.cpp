@@ -2,16 +2,12 @@
 #include <fdcosim/fe/kondner_hyperbolic.hpp>
 #include <fdcosim/fe/material_parameters.hpp>
 
-#include <cmath>
 #include <sstream>
 
 namespace fdcosim::fe {
 
 KondnerHyperbolic::KondnerHyperbolic(double initial_modulus, double poisson_ratio, double eta)
-    : initial_modulus_(initial_modulus),
-      poisson_ratio_(poisson_ratio),
-      eta_(eta),
-      lame_(lame_constants(initial_modulus, poisson_ratio)) {}
+    : SecantModulusLaw(initial_modulus, poisson_ratio), eta_(eta) {}
 
 std::unique_ptr<Material> KondnerHyperbolic::from_case(const casefile::Section& section) {
   const ElasticConstants constants = read_elastic_constants(section);
@@ -26,41 +22,9 @@ std::unique_ptr<Material> KondnerHyperbolic::from_case(const casefile::Section& 
   return std::make_unique<KondnerHyperbolic>(constants.youngs_modulus, constants.poisson_ratio, eta);
 }
 
-double KondnerHyperbolic::equivalent_strain(const Sym6& strain) const {
-  const Sym6 dev = deviator(strain);
-  return std::sqrt(1.5 * double_contraction(dev, dev)) / (1.0 + poisson_ratio_);
-}
-
-Sym6 KondnerHyperbolic::stress(const Sym6& strain, double* /*history*/) const {
-  const double secant_ratio = 1.0 / (1.0 + eta_ * equivalent_strain(strain));  // E_s / E_i
-  Sym6 sigma = isotropic_stress(lame_.lambda, lame_.mu, strain);
-  for (double& value : sigma) value *= secant_ratio;
-  return sigma;
-}
-
-void KondnerHyperbolic::tangent(const Sym6& strain, const double* /*history*/,
-                                Tangent81& tangent) const {
-  const double eps_eq = equivalent_strain(strain);
-  const double denominator = 1.0 + eta_ * eps_eq;
-  tangent.fill(0.0);
-  add_isotropic_tangent(lame_.lambda, lame_.mu, 1.0 / denominator, tangent);
-  if (eps_eq <= 0.0 || eta_ == 0.0) return;  // the correction vanishes with C0 : eps
-  const Sym6 linear_stress = isotropic_stress(lame_.lambda, lame_.mu, strain);  // C0 : eps
-  const Sym6 dev = deviator(strain);
-  const double onepnu = 1.0 + poisson_ratio_;
-  // d(E_s/E_i)/d eps_kl = -eta / denominator^2 * 3/2 e_kl / ((1+nu)^2 eps_eq)
-  const double factor = -eta_ / (denominator * denominator) * 1.5 / (onepnu * onepnu * eps_eq);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k)
-        for (int l = 0; l < 3; ++l)
-          tangent[tangent_index(i, j, k, l)] +=
-              linear_stress[sym_index(i, j)] * factor * dev[sym_index(k, l)];
-}
-
 std::string KondnerHyperbolic::describe() const {
   std::ostringstream out;
-  out << "kondner E_i=" << initial_modulus_ << " Pa nu=" << poisson_ratio_ << " eta=" << eta_;
+  out << "kondner E_i=" << initial_youngs_modulus() << " Pa nu=" << poisson_ratio() << " eta=" << eta_;
   return out.str();
 }
 

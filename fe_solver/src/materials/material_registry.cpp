@@ -3,6 +3,7 @@
 #include <fdcosim/fe/kondner_hyperbolic.hpp>
 #include <fdcosim/fe/linear_elastic.hpp>
 #include <fdcosim/fe/material_parameters.hpp>
+#include <fdcosim/fe/strain_stiffening.hpp>
 
 #include <utility>
 
@@ -15,6 +16,7 @@ const std::vector<std::pair<std::string, MaterialFactory>>& registry() {
   static const std::vector<std::pair<std::string, MaterialFactory>> table = {
       {"linear_elastic", &LinearElastic::from_case},
       {"kondner", &KondnerHyperbolic::from_case},
+      {"strain_stiffening", &StrainStiffening::from_case},
   };
   return table;
 }

@@ -120,6 +120,9 @@ class NeighbourSearch {
   const std::vector<std::uint32_t>& new_slot_of_old() const { return new_slot_of_old_; }
   double max_radius() const { return max_radius_; }
   std::int64_t n_rebuilds() const { return n_rebuilds_; }
+  /// Wall time spent in rebuild() so far, s (the search's cost: a wide
+  /// grading makes more cells and longer rows).
+  double rebuild_seconds() const { return rebuild_seconds_; }
   std::size_t memory_bytes() const;
 
  private:
@@ -133,6 +136,7 @@ class NeighbourSearch {
   int n_threads_ = 1;
   double max_radius_ = 0.0;
   std::int64_t n_rebuilds_ = 0;
+  double rebuild_seconds_ = 0.0;
   /// Cells a coarse grain's reach spans: 1 (cells of 2 r_max + skin), or
   /// more for a wide grading (sort_into_cells).
   int reach_cells_ = 1;

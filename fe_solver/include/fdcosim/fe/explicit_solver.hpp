@@ -31,6 +31,8 @@
 #include <cstdint>
 #include <functional>
 #include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace fdcosim::fe {
@@ -74,8 +76,12 @@ class ExplicitSolver {
   void prescribe(const std::vector<std::size_t>& dofs, std::function<double(double)> displacement);
   /// Initial velocity (3 values per node), before the first step.
   void set_initial_velocity(const std::vector<double>& velocity);
-  /// Stable-step bound quoted in the instability error message.
-  void set_stable_step_bound(double dt_bound) { stable_step_bound_ = dt_bound; }
+  /// The stable step quoted in the instability error message, and what it is.
+  void set_stable_step(double dt, std::string what) {
+    stable_step_ = dt;
+    stable_step_name_ = std::move(what);
+    stable_step_evaluated_at_ = step_count_;
+  }
 
   // ---- stepping ----
   /// The applied nodal forces P(t_n) used by the next step (3 per node).
@@ -141,7 +147,9 @@ class ExplicitSolver {
   double dt_ = 0.0;
   double previous_half_step_ = 0.0;  // dt_{n-1/2}; 0 before the first step
   double time_ = 0.0;
-  double stable_step_bound_ = 0.0;
+  double stable_step_ = 0.0;
+  std::string stable_step_name_;
+  std::size_t stable_step_evaluated_at_ = 0;
   std::size_t step_count_ = 0;
   bool started_ = false;
   bool internal_force_pending_ = false;

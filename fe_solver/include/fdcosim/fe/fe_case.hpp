@@ -6,7 +6,7 @@
 // [fe.pipe]                  geometry and mesh (paper section 3.1)
 // [fe.material]              law = "linear_elastic" | "kondner" and its parameters
 // [fe.damping]               ratio (paper Table 2: 0.2), reference_frequency, local
-// [fe.timestep]              safety, recompute_every
+// [fe.timestep]              safety, basis, recompute_every
 // [fe.supports]              leading_end, trailing_end, pulled_components
 // [fe.pull]                  speed, target_displacement, start_time
 // [fe.loads]                 axial_shear, end_force, self_weight, gravity, ramp_time
@@ -56,8 +56,16 @@ struct DampingSettings {
   double local = 0.0;                // Cundall's local damping coefficient (YADE's 0.2 on the grains)
 };
 
+// What the stable step is taken from. `bound`: eq. (10)-(11) with
+// Gershgorin's bound on the largest eigenvalue of M^-1 K, never above the
+// true critical step (within 1.6x of it in dt on the paper mesh). `eigenvalue`:
+// the critical step itself, 2 / sqrt(lambda_max) by Lanczos on the current
+// tangent: no margin is left, so the safety factor carries all of it.
+enum class StepBasis { bound, eigenvalue };
+
 struct TimeStepSettings {
-  double safety = 0.9;                // dt = safety * eq. (10)-(11) bound
+  double safety = 0.9;                // dt = safety * the stable step on `basis`
+  StepBasis basis = StepBasis::bound;
   std::size_t recompute_every = 0;    // steps; 0: never for linear small strain, 2000 otherwise
 };
 
@@ -103,5 +111,6 @@ FeSettings read_fe_settings(const casefile::Section& fe_section);
 double damping_coefficient(const FeSettings& settings);
 
 const char* to_string(EndSupport support);
+const char* to_string(StepBasis basis);
 
 }  // namespace fdcosim::fe

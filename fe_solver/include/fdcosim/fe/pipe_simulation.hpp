@@ -32,16 +32,21 @@ class PipeSimulation {
   double stable_step_bound();
   /// 2 / sqrt(true lambda_max) at the current state (Lanczos), s.
   double critical_step();
-  /// The step used: safety * the bound of the last evaluation, s.
+  /// The stable step on [fe.timestep] basis at the current state, s (one of
+  /// the two above); kept as last_stable_step().
+  double evaluate_stable_step();
+  /// The step used: safety * the stable step of the last evaluation, s.
   double time_step() const { return solver_.time_step(); }
   /// Overrides the step (e.g. the coupler's dt / subcycles).
   void set_time_step(double dt) { solver_.set_time_step(dt); }
 
   /// One step with P(t_n) from the case loads plus `interface_forces`
   /// (3 per interface node, may be null). Re-evaluates the stable step every
-  /// recompute_every steps; returns true when safety * the new bound is
-  /// below the step in use. The step is then lowered to it, unless the step
-  /// is owned by a coupler (set_step_owned_by_coupler), which must be told.
+  /// recompute_every steps; returns true when safety * the new stable step is
+  /// below the step in use, and the step is lowered to it. When the step is
+  /// owned by a coupler (set_step_owned_by_coupler), returns true when the
+  /// stable step has fallen by more than 1 % since the coupler was last told
+  /// (last_stable_step()), and the coupler must be told.
   ///
   /// With `defer_internal_force`, the step ends before f_int(u_{n+1}) is
   /// evaluated (ExplicitSolver::advance_kinematics): complete_step() does it,
@@ -58,7 +63,8 @@ class PipeSimulation {
   double gauge_strain() const;
   /// |P - f_int| / (|P| + |pull force|) over the free dofs.
   double relative_out_of_balance() const;
-  double last_stable_step_bound() const { return last_bound_; }
+  /// The stable step of the last evaluation on [fe.timestep] basis, s.
+  double last_stable_step() const { return last_stable_step_; }
 
  private:
   FeSettings settings_;
@@ -67,7 +73,7 @@ class PipeSimulation {
   PipeLoading loading_;
   NodalBlockMatrix stiffness_;
   std::size_t recompute_every_;
-  double last_bound_ = 0.0;
+  double last_stable_step_ = 0.0;
   bool step_owned_by_coupler_ = false;
 };
 
