@@ -34,6 +34,7 @@ struct StandInRun {
   bool subcycling = false;
   double safety = 0.8;
   std::string timestep;       // the [fe.timestep] section's lines
+  std::string material;       // the [fe.material] section's lines
   double dem_stable_dt = 1.5e-5;
 };
 
@@ -69,6 +70,7 @@ leading_end = "axial"
 ratio = 1.0
 )";
     if (!run.timestep.empty()) toml << "[fe.timestep]\n" << run.timestep << "\n";
+    if (!run.material.empty()) toml << "[fe.material]\n" << run.material << "\n";
   }
   const casefile::CaseFile file = casefile::CaseFile::load(folder);
   coupler::CouplerConfig config;
@@ -169,6 +171,28 @@ TEST(CoupledRun, StepBelowTheCriticalStepRunsAndAboveItIsStopped) {
   EXPECT_NE(above.coupler_log.find("warning: [coupling] safety = 1.05"), std::string::npos) << above.coupler_log;
   EXPECT_NE(above.dem_error, "");  // told to stop, not left waiting
   ASSERT_FALSE(above.pull_force.empty());  // what was written before the stop is kept
+}
+
+// A pipe that stiffens as the stand-in's 2 kN stretches it (E_s = E_i (1 +
+// 10^4 eps_eq), eps about 1e-3: the modulus up to 12x, the stable step down
+// to a third of the first) must tell the coupler as its stable step falls,
+// and the coupler must raise the FE's substeps (3 at the start, at least 6
+// by the end), so that the run ends balanced; without the re-evaluation the
+// same run is stopped by the FE's energy detector, naming the step at which
+// its stable step was last evaluated.
+TEST(CoupledRun, AStiffeningPipeRaisesItsSubstepsAndWithoutThatIsStopped) {
+  StandInRun run;
+  run.subcycling = true;
+  run.material = "law = \"strain_stiffening\"\nkappa = 10000.0";
+  run.timestep = "recompute_every = 50";
+  const StandInOutcome reevaluated = run_against_stand_in(run);
+  EXPECT_NE(reevaluated.coupler_log.find("fe stable dt now"), std::string::npos) << reevaluated.coupler_log;
+  EXPECT_NE(reevaluated.coupler_log.find("FE subcycles 6"), std::string::npos) << reevaluated.coupler_log;
+  expect_reaction_balances(reevaluated);
+  run.timestep = "recompute_every = 100000000";
+  const StandInOutcome stale = run_against_stand_in(run);
+  EXPECT_NE(stale.fe_error.find("unstable"), std::string::npos) << stale.fe_error;
+  EXPECT_NE(stale.fe_error.find("evaluated at step 0"), std::string::npos) << stale.fe_error;
 }
 
 // [fe.timestep] safety sets the standalone FE's step as a fraction of its
