@@ -592,6 +592,15 @@ def load_comparison(results):
                      "strain": float(series["strain"][i])}}
 
 
+def dem_interface_series(results):
+    """The DEM's dem_interface.csv as a structured array (columns by name);
+    None without the file."""
+    path = os.path.join(results, "dem_interface.csv")
+    if not os.path.isfile(path):
+        return None
+    return np.genfromtxt(path, delimiter=",", names=True)
+
+
 def pipe_normal_force(results, peak_time):
     """The sum of the grains' contact normal forces on the pipe (the DEM's
     dem_interface.csv, column normal_force_sum) when the pull starts (its
@@ -599,11 +608,8 @@ def pipe_normal_force(results, peak_time):
     largest over the pull: with Coulomb friction at the interface (eq. 5) the
     pull force is at most tan(friction angle) times it, so it tells a larger
     force from more friction or from more pressure. None without the file."""
-    path = os.path.join(results, "dem_interface.csv")
-    if not os.path.isfile(path):
-        return None
-    data = np.genfromtxt(path, delimiter=",", names=True)
-    if data.size < 2 or "normal_force_sum" not in data.dtype.names:
+    data = dem_interface_series(results)
+    if data is None or data.size < 2 or "normal_force_sum" not in data.dtype.names:
         return None
     moving = np.nonzero(data["leading_end_displacement"] > 1e-7)[0]
     start = int(moving[0]) if moving.size else 0
@@ -612,6 +618,18 @@ def pipe_normal_force(results, peak_time):
     return {"pull_start": float(data["normal_force_sum"][start]), "at_peak": float(data["normal_force_sum"][at_peak]),
             "largest_during_pull": float(pulled.max()), "pull_start_time_s": float(data["time"][start]),
             "peak_time_s": float(data["time"][at_peak])}
+
+
+def largest_overlap_ratio(results):
+    """The largest grain-grain overlap over the smaller radius the DEM saw
+    in the run (dem_interface.csv, column largest_overlap_ratio, its running
+    largest at the neighbour rebuilds); None without the column. The linear
+    law holds to a few per cent; the DEM warns past [dem.pull]
+    overlap_warning (0.05) and stops past overlap_limit (0.1)."""
+    data = dem_interface_series(results)
+    if data is None or data.size < 1 or "largest_overlap_ratio" not in data.dtype.names:
+        return None
+    return float(np.max(np.atleast_1d(data["largest_overlap_ratio"])))
 
 
 def case_of(results):
@@ -727,6 +745,9 @@ def write_report(results, case_name, wall_time, compare=()):
     inertial = interface_inertial_number(case_of(results), run, pressures)
     if inertial:
         summary["interface_inertial_number"] = inertial
+    overlap = largest_overlap_ratio(results)
+    if overlap is not None:
+        summary["largest_overlap_ratio"] = overlap
     balance = energy_balance.coupled_energy_balance(results)
     if balance:
         summary["energy_balance"] = balance
@@ -768,6 +789,10 @@ def write_report(results, case_name, wall_time, compare=()):
                                          inertial["mean_initial_pressure_Pa"] / 1e3,
                                          "quasi-static" if inertial["value"] < 1e-3 else "the dense inertial regime"
                                          if inertial["value"] < 0.1 else "a rapid flow")]
+    if overlap is not None:
+        lines += ["", "Largest grain overlap in the run: %.2g of the smaller radius%s." % (
+            overlap, "" if overlap <= 0.05 else
+            " (**past 5 %%**: the linear contact law is stretched; stiffer grains or a lighter load)")]
     if balance:
         lines += ["", energy_balance.balance_line(balance)]
     if "pipe_quasi_static" in summary:

@@ -93,7 +93,12 @@ void report_run_cost(const Simulation& simulation, std::uint64_t n_steps, std::c
             << search.n_rebuilds() << " rebuilds in " << search.rebuild_seconds() << " s ("
             << 100.0 * search.rebuild_seconds() / std::max(elapsed.count(), 1e-12) << " % of the run), "
             << search.pairs().n_pairs() << " pairs listed (" << 2.0 * double(search.pairs().n_pairs()) / double(radius.size())
-            << " per grain)" << std::endl;
+            << " per grain)";
+  if (const Simulation::OverlapRecord& deepest = simulation.largest_overlap_seen(); deepest.step >= 0)
+    std::cout << "; largest overlap " << deepest.overlap.ratio << " of the smaller radius (grains "
+              << deepest.overlap.id1 << " and " << deepest.overlap.id2 << ", step " << deepest.step << ", t = "
+              << deepest.time << " s)";
+  std::cout << std::endl;
 }
 
 int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, const std::string& endpoint,
@@ -132,7 +137,7 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     TimeSeries series(results / "dem_interface.csv", results / "dem_interface.h5",
                       {"time", "force_x", "force_y", "force_z", "n_contacts", "normal_force_sum", "top_stress",
                        "side_stress_y_min", "side_stress_y_max", "front_stress", "tunnelled",
-                       "leading_end_displacement"});
+                       "leading_end_displacement", "largest_overlap_ratio"});
     // The soil's side of the coupled energy balance (tools/pullout_report.py):
     // its ledger (energy.hpp) from the run's start, and the work of the
     // pipe's motion on the grains, which the FE's work of the soil's forces
@@ -191,7 +196,7 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
         series.record({t, f.x(), f.y(), f.z(), double(soil.interface().n_contacts()), normal_sum,
                        soil.box().top_stress(), sides[0], sides[1], soil.box().front_stress(),
                        double(soil.interface().n_tunnelled()),
-                       leading_end_displacement});
+                       leading_end_displacement, soil.simulation().largest_overlap_seen().overlap.ratio});
         if (energy_series) {
           std::vector<double> row{t};
           for (const double v : energy_row(soil.simulation())) row.push_back(v);

@@ -245,6 +245,8 @@ std::vector<ParticleSizeDistribution::Row> pullout_sand_psd() {
 
 void apply_pull_guards(const SceneSettings& s, Simulation& simulation) {
   simulation.set_overlap_limit(s.overlap_limit);
+  simulation.set_overlap_warning(s.overlap_warning,
+                                 [](const std::string& message) { std::cerr << "warning: " << message << std::endl; });
   simulation.set_tunnelled_limit(s.tunnelled_limit);
 }
 
@@ -354,6 +356,13 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
         "stop the pull when two grains overlap by more than this fraction of the smaller radius, or a grain "
         "moves fast enough that meeting a rigid wall would press it that deep (0: off; sand at 10-100 kPa "
         "overlaps by 1e-4 to 1e-3)");
+    s.overlap_warning = pull->number(
+        "overlap_warning", s.overlap_warning, cf::between(0.0, 1.0),
+        "warn (once, naming the grains) when two grains overlap by more than this fraction of the smaller radius; "
+        "the run's largest overlap is in the DEM's log and dem_interface.csv (0: off)");
+    if (s.overlap_limit > 0.0 && s.overlap_warning >= s.overlap_limit)
+      pull->fail("overlap_warning", "must be below overlap_limit = " + std::to_string(s.overlap_limit) +
+                                        ", where the run stops (lower it, or raise overlap_limit)");
     s.tunnelled_limit = static_cast<std::size_t>(pull->integer(
         "tunnelled_limit", static_cast<std::int64_t>(s.tunnelled_limit), 0, 1000000000,
         "stop the pull when more grains than this have tunnelled through the pipe or a wall (each lost its "
@@ -573,6 +582,14 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
     line << std::setprecision(4) << "packed: " << sim.particles().size() << " grains, porosity "
          << model.box->porosity(sim) << ", coordination number "
          << 2.0 * double(sim.n_pair_contacts()) / double(std::max<std::size_t>(1, sim.particles().size()));
+    // The deepest contact: a load too heavy for the grains' stiffness shows
+    // here first (the pull stops past [dem.pull] overlap_limit).
+    const Simulation::LargestOverlap deepest = sim.largest_overlap();
+    line << ", largest overlap " << deepest.ratio << " of the smaller radius (grains " << deepest.id1 << " and "
+         << deepest.id2 << ")";
+    if (s.overlap_warning > 0.0 && deepest.ratio > s.overlap_warning)
+      line << ": past [dem.pull] overlap_warning = " << s.overlap_warning
+           << ", the linear contact law is stretched (the pull stops past overlap_limit = " << s.overlap_limit << ")";
     log(line.str());
   }
   Packing result = packing_of(model);

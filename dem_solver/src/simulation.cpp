@@ -158,6 +158,7 @@ void Simulation::prepare_step() {
   if (rebuild_due()) {
     rebuild_neighbours(nullptr);
     stop_on_deep_overlap();  // overlaps grow smoothly: at the rebuilds is soon enough
+    monitor_overlap();
   }
   step_energy_ = EnergyLedger{};
   EnergyLedger* energy = settings_.track_energy ? &step_energy_ : nullptr;
@@ -307,6 +308,30 @@ void Simulation::stop_on_deep_overlap() const {
           << ": the linear contact law means nothing that deep (the stiffness is too low for the load, or the run "
              "is unstable), so it stops here";
   throw std::runtime_error(message.str());
+}
+
+void Simulation::set_overlap_warning(double fraction, std::function<void(const std::string&)> warn) {
+  if (!(fraction >= 0.0)) throw std::invalid_argument("Simulation::set_overlap_warning: a fraction >= 0 expected");
+  overlap_warning_ = fraction;
+  overlap_warn_ = std::move(warn);
+  overlap_warned_ = false;
+}
+
+void Simulation::monitor_overlap() {
+  if (overlap_warning_ <= 0.0) return;
+  const LargestOverlap now = largest_overlap();
+  if (largest_overlap_seen_.step < 0 || now.ratio > largest_overlap_seen_.overlap.ratio)
+    largest_overlap_seen_ = {now, step_, time_};
+  if (overlap_warned_ || now.ratio <= overlap_warning_) return;
+  overlap_warned_ = true;
+  if (!overlap_warn_) return;
+  std::ostringstream message;
+  message << "DEM: grains " << now.id1 << " and " << now.id2 << " overlap by " << now.overlap << " m, " << now.ratio
+          << " of the smaller radius, in step " << step_ << " (t = " << time_ << " s), past the warning level "
+          << overlap_warning_ << " (the run stops at " << overlap_limit_
+          << "): the linear contact law is stretched (the grains too soft for the load: deep burial, a stiff "
+             "surcharge)";
+  overlap_warn_(message.str());
 }
 
 void Simulation::stop_on_runaway_grain() const {

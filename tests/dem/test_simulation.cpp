@@ -4,12 +4,15 @@
 // non-finite stops the run in that step, named. The pull's guards
 // (Simulation::set_overlap_limit, set_tunnelled_limit): a grain fast enough
 // to press a contact deeper than the limit, two grains overlapping deeper
-// than it, and a grain that tunnelled through a wall stop the run, named.
+// than it, and a grain that tunnelled through a wall stop the run, named;
+// an overlap past the warning level is reported once, named.
 #include "dem_test_scenes.hpp"
 
 #include <gtest/gtest.h>
 
 #include <map>
+#include <string>
+#include <vector>
 
 namespace fdcosim::dem {
 namespace {
@@ -208,19 +211,24 @@ TEST(Simulation, ARunawayGrainStopsTheStepNamingIt) {
   }
 }
 
+// Two grains of 10 mm, `depth` of the radius into each other, no gravity.
+Simulation two_grains_overlapping(double depth) {
+  MaterialTable materials = testing::soil_and_wall(paper_soil(), PairProperties{});
+  ParticleStore p;
+  p.add_sphere(Vec3(0.05, 0.05, 0.05), 0.01, 0, materials);
+  p.add_sphere(Vec3(0.05 + 0.02 - depth * 0.01, 0.05, 0.05), 0.01, 0, materials);
+  SimulationSettings settings;
+  settings.threads = 1;
+  settings.integrator.gravity = Vec3::Zero();
+  return Simulation(std::move(p), std::move(materials), settings);
+}
+
 // Two grains of 10 mm placed 1.5 mm into each other (0.15 of the radius,
 // beyond the limit 0.1): the first step's rebuild finds them, and names both;
 // at 0.05 of the radius the step runs.
 TEST(Simulation, TwoGrainsOverlappingBeyondTheLimitStopTheStepNamingThem) {
   for (const double depth : {0.15, 0.05}) {
-    MaterialTable materials = testing::soil_and_wall(paper_soil(), PairProperties{});
-    ParticleStore p;
-    p.add_sphere(Vec3(0.05, 0.05, 0.05), 0.01, 0, materials);
-    p.add_sphere(Vec3(0.05 + 0.02 - depth * 0.01, 0.05, 0.05), 0.01, 0, materials);
-    SimulationSettings settings;
-    settings.threads = 1;
-    settings.integrator.gravity = Vec3::Zero();
-    Simulation sim(std::move(p), std::move(materials), settings);
+    Simulation sim = two_grains_overlapping(depth);
     sim.set_overlap_limit(0.1);
     if (depth < 0.1) {
       EXPECT_NO_THROW(sim.step());
@@ -238,6 +246,34 @@ TEST(Simulation, TwoGrainsOverlappingBeyondTheLimitStopTheStepNamingThem) {
           << what;
       EXPECT_NE(what.find("beyond the limit 0.1"), std::string::npos) << what;
     }
+  }
+}
+
+// The overlap monitor: two grains 0.07 of the radius into each other pass
+// the warning level 0.05 (below the limit 0.1): the step runs, the warning
+// names both grains once, and the run's largest overlap is kept with its
+// step; at 0.03 there is no warning. The first step's rebuild measures it
+// before the pair pushes apart, so the recorded ratio is the depth placed
+// (to round-off of the positions, 1e-9).
+TEST(Simulation, AnOverlapPastTheWarningLevelIsReportedOnceNamingTheGrains) {
+  for (const double depth : {0.07, 0.03}) {
+    Simulation sim = two_grains_overlapping(depth);
+    sim.set_overlap_limit(0.1);
+    std::vector<std::string> warnings;
+    sim.set_overlap_warning(0.05, [&](const std::string& message) { warnings.push_back(message); });
+    for (int step = 0; step < 3; ++step) EXPECT_NO_THROW(sim.step());
+    EXPECT_NEAR(sim.largest_overlap_seen().overlap.ratio, depth, 1e-9);
+    EXPECT_EQ(sim.largest_overlap_seen().step, 0);
+    if (depth < 0.05) {
+      EXPECT_TRUE(warnings.empty()) << warnings.front();
+      continue;
+    }
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_NE(warnings[0].find("grains " + std::to_string(sim.particles().id[0]) + " and " +
+                               std::to_string(sim.particles().id[1])),
+              std::string::npos)
+        << warnings[0];
+    EXPECT_NE(warnings[0].find("past the warning level 0.05"), std::string::npos) << warnings[0];
   }
 }
 

@@ -24,6 +24,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace fdcosim::dem {
@@ -145,6 +146,18 @@ class Simulation {
     std::uint64_t id1 = 0, id2 = 0;
   };
   LargestOverlap largest_overlap() const;
+  /// The overlap monitor (the pulls, deep burial): at every neighbour rebuild
+  /// the largest overlap over the smaller radius is taken and the run's
+  /// largest kept (largest_overlap_seen); the first time it passes
+  /// `fraction` (below the limit that stops the run) `warn` is called once
+  /// with a message naming the grains. 0: off (the default).
+  void set_overlap_warning(double fraction, std::function<void(const std::string&)> warn);
+  struct OverlapRecord {
+    LargestOverlap overlap;
+    std::int64_t step = -1;  ///< -1: never measured
+    double time = 0.0;
+  };
+  const OverlapRecord& largest_overlap_seen() const { return largest_overlap_seen_; }
   void set_local_damping(double damping) { settings_.integrator.local_damping = damping; }
 
   /// Energy bookkeeping (only when settings.track_energy).
@@ -190,6 +203,7 @@ class Simulation {
   /// The guards of set_overlap_limit and set_tunnelled_limit.
   void stop_on_runaway_grain() const;
   void stop_on_deep_overlap() const;
+  void monitor_overlap();
   bool any_overlap_beyond_limit() const;
   void stop_on_tunnelling() const;
   void stop_on_kinetic_energy_growth() const;
@@ -225,6 +239,10 @@ class Simulation {
     double max_speed2 = 0.0;         ///< after the last step, this range
   };
   double overlap_limit_ = 0.0;
+  double overlap_warning_ = 0.0;
+  bool overlap_warned_ = false;
+  std::function<void(const std::string&)> overlap_warn_;
+  OverlapRecord largest_overlap_seen_;
   double runaway_speed2_ = std::numeric_limits<double>::infinity();  // from overlap_limit_ and the materials
   std::size_t tunnelled_limit_ = std::numeric_limits<std::size_t>::max();
   std::vector<ThreadScratch> scratch_;
