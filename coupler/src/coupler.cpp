@@ -217,6 +217,10 @@ struct Coupler::Run {
     start.triangles = map->triangles();
     start.vertex_coordinates.resize(3 * map->n_vertices());
     map->nodes_to_vertices(fe.hello.interface->coordinates.data(), start.vertex_coordinates.data());
+    // The DEM bounds the step by its interface springs against the pipe's
+    // masses (InterfaceMap::vertex_masses) when the FE sent them.
+    if (!fe.hello.interface->node_masses.empty())
+      start.vertex_masses = map->vertex_masses(fe.hello.interface->node_masses);
     send(dem, protocol::make_start(start));
 
     if (config.coupling.trace) {

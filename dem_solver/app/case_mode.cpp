@@ -14,9 +14,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 
 #ifndef FDCOSIM_VERSION
@@ -78,6 +80,10 @@ std::filesystem::path output_dir(const casefile::CaseFile& file, const std::stri
 // generated first (with a rigid pipe standing in for the FE pipe) into
 // DIR/packing.
 
+// How far past the interface's stable step a run may start (case_mode's
+// coupled loop): below it the coupler's lowering of the step saves the run.
+constexpr double kInterfaceStepMargin = 10.0;
+
 // The run's step against its stable step, and what the neighbour search
 // cost (a wide grading shortens the step and lengthens the search: the hard
 // case `wide-grading`, docs/stability.md).
@@ -120,7 +126,12 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
   try {
     const protocol::StartInfo start = link.hello(soil.stable_timestep(), nullptr);
     soil.attach_interface(start.triangles, start.vertex_coordinates);
+    if (!start.vertex_masses.empty()) soil.set_vertex_masses(start.vertex_masses);
     soil.set_timestep(link.dt());
+    // The stable step announced to the coupler: the grains' own (HELLO),
+    // lowered when the interface springs against the pipe's masses need it.
+    double announced_step = soil.stable_timestep();
+    double shortest_interface_step = INFINITY;
     const std::filesystem::path results = start.output_dir.empty() ? out : std::filesystem::path(start.output_dir);
     std::filesystem::create_directories(results);
     // Snapshots for the soil displacement field and the contact network of
@@ -166,7 +177,32 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
                                  std::to_string(soil.interface().n_vertices()));
       }
       const std::vector<double>& forces = soil.step(p.positions.data(), p.velocities.data());
+      const CoupledSoil::InterfaceStep limit = soil.interface_stable_step();
+      // The coupler lowers the step two steps after it is told: at 10 times
+      // the limit the pipe's surface grows by (omega dt)^2 ~ 400 a step
+      // meanwhile (the tiny case's pipe survived 11.5 x, not 17 x).
+      if (n == 0 && link.dt() > kInterfaceStepMargin * limit.dt) {
+        std::ostringstream message;
+        message << "the interface springs at vertex " << limit.vertex << " (" << limit.stiffness
+                << " N/m against its " << limit.mass << " kg of pipe) allow a coupling step of at most "
+                << limit.dt << " s, and the coupling step is " << link.dt() << " s, " << link.dt() / limit.dt
+                << " times longer (the limit " << kInterfaceStepMargin
+                << "): the first steps, before the coupler can lower it, would blow the pipe's surface up. Lower "
+                   "[coupling] safety by that factor, or make the pipe heavier or the grains softer";
+        throw std::runtime_error(message.str());
+      }
       link.send_forces(n, t, forces);
+      shortest_interface_step = std::min(shortest_interface_step, limit.dt);
+      // Only a step in use past the bound is lowered (the bound, Gershgorin's,
+      // is conservative; the runs below it are left as they are).
+      if (limit.dt < link.dt() && limit.dt < 0.99 * announced_step) {
+        std::cout << "fdcosim-dem: step " << n << ": the interface springs at vertex " << limit.vertex << " ("
+                  << limit.stiffness << " N/m against its " << limit.mass
+                  << " kg of pipe) allow a coupling step of at most 2 sqrt(m/S) = " << limit.dt
+                  << " s, below the " << announced_step << " s announced: the coupler is told" << std::endl;
+        announced_step = limit.dt;
+        link.send_timestep_update(n, t + link.dt(), announced_step);
+      }
       t += link.dt();
       leading_end_displacement = leading_end.displacement(p.positions.data());
       if ((settings.stress_controlled_sides || settings.stress_controlled_front) && !walls_held &&
@@ -207,6 +243,10 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     }
     link.send_done(link.n_steps(), t);
     report_run_cost(soil.simulation(), link.n_steps(), std::chrono::steady_clock::now() - run_start);
+    if (!start.vertex_masses.empty())
+      std::cout << "fdcosim-dem: the interface springs against the pipe's masses allowed a coupling step of "
+                << shortest_interface_step << " s at the least (the last coupling step " << link.dt() << " s)"
+                << std::endl;
     series.close();
     if (energy_series) energy_series->close();
     if (settings.snapshots) {

@@ -139,4 +139,24 @@ const std::vector<double>& CoupledSoil::step(const double* positions, const doub
   return forces_;
 }
 
+void CoupledSoil::set_vertex_masses(std::vector<double> masses) {
+  if (interface_ == nullptr || masses.size() != interface_->n_vertices())
+    throw std::invalid_argument("CoupledSoil::set_vertex_masses: one mass per interface vertex, after attach_interface");
+  vertex_masses_ = std::move(masses);
+}
+
+CoupledSoil::InterfaceStep CoupledSoil::interface_stable_step() const {
+  InterfaceStep step;
+  if (interface_ == nullptr || vertex_masses_.empty()) return step;
+  const std::vector<double>& stiffness = interface_->vertex_stiffness();
+  double largest = 0.0;  // max_v S_v / m_v
+  for (std::size_t v = 0; v < stiffness.size(); ++v)
+    if (const double ratio = stiffness[v] / vertex_masses_[v]; ratio > largest) {
+      largest = ratio;
+      step = {0.0, v, stiffness[v], vertex_masses_[v]};
+    }
+  step.dt = largest > 0.0 ? 2.0 / std::sqrt(largest) : INFINITY;
+  return step;
+}
+
 }  // namespace fdcosim::dem

@@ -31,7 +31,8 @@ TriangleSurface::TriangleSurface(std::string name, std::size_t n_vertices,
       triangles_(std::move(triangles)),
       positions_(n_vertices, Vec3::Zero()),
       velocities_(n_vertices, Vec3::Zero()),
-      vertex_forces_(n_vertices, Vec3::Zero()) {
+      vertex_forces_(n_vertices, Vec3::Zero()),
+      vertex_stiffness_(n_vertices, 0.0) {
   for (std::size_t t = 0; t < triangles_.size(); ++t) {
     for (std::uint32_t v : triangles_[t]) {
       if (v >= n_vertices) {
@@ -343,6 +344,7 @@ void TriangleSurface::release_separated(const ParticleStore& particles, const Ma
 void TriangleSurface::interact(ParticleStore& particles, const MaterialTable& materials, double dt,
                                std::int64_t step, EnergyLedger* energy) {
   std::fill(vertex_forces_.begin(), vertex_forces_.end(), Vec3::Zero());
+  std::fill(vertex_stiffness_.begin(), vertex_stiffness_.end(), 0.0);
   contacts_.clear();
   if (candidates_.empty() || triangles_.empty()) {
     history_.entries().clear();
@@ -408,6 +410,7 @@ void TriangleSurface::interact(ParticleStore& particles, const MaterialTable& ma
     contact.overlap = overlap;
     contact.force_on_surface = response.force_on_1;
     contact.normal_force = response.normal_force;
+    contact.spring = std::max(stiffness.normal, stiffness.tangential);
     contact_couples_[c] = -response.couple_on_2;
     const ContactElasticEnergy elastic = contact_elastic_energy(stiffness, overlap, history);
     contact_energy_[c] = {elastic.normal,
@@ -423,7 +426,10 @@ void TriangleSurface::interact(ParticleStore& particles, const MaterialTable& ma
   for (std::size_t c = 0; c < n_contacts; ++c) {
     const SurfaceContact& contact = contacts_[c];
     const Triangle& tri = triangles_[contact.triangle];
-    for (int k = 0; k < 3; ++k) vertex_forces_[tri[k]] += contact.shape[k] * contact.force_on_surface;
+    for (int k = 0; k < 3; ++k) {
+      vertex_forces_[tri[k]] += contact.shape[k] * contact.force_on_surface;
+      vertex_stiffness_[tri[k]] += contact.shape[k] * contact.spring;
+    }
     if (energy != nullptr) {
       const ContactEnergy& e = contact_energy_[c];
       energy->elastic_normal += e.normal;

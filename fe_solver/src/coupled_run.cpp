@@ -22,6 +22,7 @@ protocol::InterfaceMesh interface_mesh(const PipeModel& model) {
     mesh.node_ids.push_back(node);
     for (unsigned c = 0; c < 3; ++c)
       mesh.coordinates.push_back(model.reference_positions[3 * node + c] + offset[c]);
+    mesh.node_masses.push_back(model.lumped_mass[node]);
   }
   for (const auto& quad : model.interface.quads) mesh.quads.insert(mesh.quads.end(), quad.begin(), quad.end());
   return mesh;

@@ -77,6 +77,10 @@ void InterfaceMesh::validate() const {
   if (quads.size() % 4 != 0) fail(std::to_string(quads.size()) + " quad node indices, not a multiple of 4");
   for (double c : coordinates)
     if (!std::isfinite(c)) fail("non-finite node coordinate");
+  if (!node_masses.empty() && node_masses.size() != node_ids.size())
+    fail(std::to_string(node_masses.size()) + " node masses for " + std::to_string(node_ids.size()) + " nodes");
+  for (double m : node_masses)
+    if (!(m > 0.0) || !std::isfinite(m)) fail("node mass " + std::to_string(m) + ", expected > 0 and finite");
   const auto n = static_cast<std::int64_t>(node_ids.size());
   for (std::size_t q = 0; q < n_quads(); ++q) {
     std::set<std::int64_t> corners;
@@ -100,25 +104,28 @@ OutMessage make_hello(const Hello& hello) {
     message.frames.push_back(OutFrame::int64_copy(hello.interface->node_ids));
     message.frames.push_back(OutFrame::float64_copy(hello.interface->coordinates));
     message.frames.push_back(OutFrame::int64_copy(hello.interface->quads));
+    if (!hello.interface->node_masses.empty())
+      message.frames.push_back(OutFrame::float64_copy(hello.interface->node_masses));
   }
   return message;
 }
 
 Hello parse_hello(const InMessage& message) {
   expect_sender(message, {Role::fe, Role::dem});
-  expect_frames(message, 3, 6);
-  if (message.frames.size() != 3 && message.frames.size() != 6)
-    schema_error(message, "has " + std::to_string(message.frames.size()) + " payload frames, expected 3 or 6");
+  expect_frames(message, 3, 7);
+  if (message.frames.size() == 4 || message.frames.size() == 5)
+    schema_error(message, "has " + std::to_string(message.frames.size()) + " payload frames, expected 3, 6 or 7");
   Hello hello;
   hello.role = message.header.sender;
   hello.solver_name = std::string(message.frames[0].text());
   hello.solver_version = std::string(message.frames[1].text());
   hello.stable_dt = positive(message, float64_frame(message, 2, 1)[0], "stable dt");
-  if (message.frames.size() == 6) {
+  if (message.frames.size() >= 6) {
     InterfaceMesh mesh;
     mesh.node_ids = message.frames[3].int64().to_vector();
     mesh.coordinates = message.frames[4].float64().to_vector();
     mesh.quads = message.frames[5].int64().to_vector();
+    if (message.frames.size() == 7) mesh.node_masses = message.frames[6].float64().to_vector();
     mesh.validate();
     hello.interface = std::move(mesh);
   }
@@ -135,12 +142,13 @@ OutMessage make_start(const StartInfo& start) {
   message.frames.push_back(OutFrame::text(start.output_dir));
   message.frames.push_back(OutFrame::int64_copy(start.triangles));
   message.frames.push_back(OutFrame::float64_copy(start.vertex_coordinates));
+  if (!start.vertex_masses.empty()) message.frames.push_back(OutFrame::float64_copy(start.vertex_masses));
   return message;
 }
 
 StartInfo parse_start(const InMessage& message) {
   expect_sender(message, {Role::coupler});
-  expect_frames(message, 5, 5);
+  expect_frames(message, 5, 6);
   StartInfo start;
   const auto reals = float64_frame(message, 0, 3);
   start.dt = positive(message, reals[0], "dt");
@@ -163,6 +171,12 @@ StartInfo parse_start(const InMessage& message) {
       schema_error(message, "triangle vertex index " + std::to_string(v) + " outside the interface's vertices");
   if (!start.vertex_coordinates.empty() && start.vertex_coordinates.size() != 3 * start.n_vertices)
     schema_error(message, "vertex coordinates do not match the vertex count");
+  if (message.frames.size() == 6) {
+    start.vertex_masses = message.frames[5].float64().to_vector();
+    if (start.vertex_masses.size() != start.n_vertices)
+      schema_error(message, "vertex masses do not match the vertex count");
+    for (double m : start.vertex_masses) positive(message, m, "vertex mass");
+  }
   return start;
 }
 

@@ -46,6 +46,74 @@ TEST(InterfaceMap, CentreNodeAndOrientation) {
   }
 }
 
+// The effective vertex masses bound the interface springs' eigenvalues on
+// the nodes: for random springs K_v (a symmetric, diagonally dominant
+// vertex matrix whose Gershgorin row sums are S_v) and random node masses,
+// the largest eigenvalue of M^-1 T K_v T^T (power iteration on the
+// symmetrised M^-1/2 T K T^T M^-1/2, converged to 1e-10) never exceeds
+// max_v S_v / m_v. On a uniform mesh the bound is within a factor 4 of it
+// (the row sums of the springs against the quarter shares of the centres).
+TEST(InterfaceMap, VertexMassesBoundTheSpringsOnTheNodes) {
+  const auto mesh = testing::cylinder_mesh(8, 3);
+  const InterfaceMap map(mesh);
+  const std::size_t n = map.n_nodes(), v = map.n_vertices();
+  std::mt19937_64 random(7);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<double> node_masses(n);
+    for (double& m : node_masses) m = trial == 0 ? 0.01 : 0.001 + 0.01 * uniform(random);
+    // One axis of the springs: K_v = sum over random contacts between two
+    // vertices of k [[1, -1], [-1, 1]]-like couplings plus a grounded part.
+    std::vector<double> k(v * v, 0.0), row_sum(v, 0.0);
+    for (std::size_t a = 0; a < v; ++a) k[a * v + a] = 1e6 * uniform(random);
+    for (int c = 0; c < 40; ++c) {
+      const std::size_t a = std::size_t(uniform(random) * v) % v, b = std::size_t(uniform(random) * v) % v;
+      const double s = 1e6 * uniform(random);
+      k[a * v + a] += s, k[b * v + b] += s, k[a * v + b] -= s, k[b * v + a] -= s;
+    }
+    for (std::size_t a = 0; a < v; ++a)
+      for (std::size_t b = 0; b < v; ++b) row_sum[a] += std::abs(k[a * v + b]);
+    const std::vector<double> m = map.vertex_masses(node_masses);
+    double bound = 0.0;
+    for (std::size_t a = 0; a < v; ++a) bound = std::max(bound, row_sum[a] / m[a]);
+    // T as a dense n x v matrix from vertices_to_nodes on unit vectors (x only).
+    std::vector<double> t(n * v, 0.0), unit(3 * v, 0.0), column(3 * n);
+    for (std::size_t a = 0; a < v; ++a) {
+      unit[3 * a] = 1.0;
+      map.vertices_to_nodes(unit.data(), column.data());
+      for (std::size_t i = 0; i < n; ++i) t[i * v + a] = column[3 * i];
+      unit[3 * a] = 0.0;
+    }
+    std::vector<double> a_nodes(n * n, 0.0);  // M^-1/2 T K T^T M^-1/2
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j) {
+        double sum = 0.0;
+        for (std::size_t p = 0; p < v; ++p)
+          if (t[i * v + p] != 0.0)
+            for (std::size_t q = 0; q < v; ++q) sum += t[i * v + p] * k[p * v + q] * t[j * v + q];
+        a_nodes[i * n + j] = sum / std::sqrt(node_masses[i] * node_masses[j]);
+      }
+    std::vector<double> x(n, 1.0), y(n);
+    double lambda = 0.0;
+    for (int iteration = 0; iteration < 5000; ++iteration) {
+      double norm = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        y[i] = 0.0;
+        for (std::size_t j = 0; j < n; ++j) y[i] += a_nodes[i * n + j] * x[j];
+        norm += y[i] * y[i];
+      }
+      norm = std::sqrt(norm);
+      for (std::size_t i = 0; i < n; ++i) x[i] = y[i] / norm;
+      if (std::abs(norm - lambda) < 1e-10 * norm) break;
+      lambda = norm;
+    }
+    EXPECT_LE(lambda, bound * (1.0 + 1e-9)) << "trial " << trial;
+    if (trial == 0) {
+      EXPECT_GT(lambda, bound / 4.0);
+    }
+  }
+}
+
 // Conservation: random vertex forces mapped to the nodes keep the total
 // force and the total moment about the pipe axis (x). Every node force is a
 // sum of at most 1 + 4 x 1/4 terms and the totals sum ~2500 terms, so the

@@ -6,7 +6,8 @@
 //   sphere–sphere law with a rigid partner of zero radius);
 // - a sphere sliding across a shared edge, or pressed onto a vertex shared by
 //   six triangles, has exactly one contact and feels no jump;
-// - vertex forces (eq. 13) add up to the contact force and have its moment;
+// - vertex forces (eq. 13) add up to the contact force and have its moment,
+//   and the vertices' springs are N_i K_N;
 // - a moving surface drags a sphere through the tangential spring with the
 //   surface velocity at the contact point;
 // - a sphere centre passing through a triangle is reported;
@@ -230,6 +231,15 @@ TEST(TriangleSurface, VertexForcesSumToTheContactForceAndHaveItsMoment) {
   EXPECT_NEAR((sum - contact.force_on_surface).norm(), 0.0, 1e-12 * scale);
   EXPECT_NEAR((moment - surface.total_moment(origin)).norm(), 0.0, 1e-12 * scale);
   EXPECT_NEAR(contact.shape[1], 0.5, 1e-12);
+  // The springs the vertices feel (the coupled step's bound): N_i K_N each
+  // (K_N = 2 E r > K_T = 0.7 K_N), summing to the contact's K_N.
+  const double k_n = 2.0 * kModulus * kRadius;
+  const double shares[3] = {0.2, 0.5, 0.3};
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(surface.vertex_stiffness()[k], shares[k] * k_n, 1e-9 * k_n);
+  // A step without the contact leaves no spring behind.
+  scene.particles.position[0] += 2.0 * kRadius * normal;
+  scene.interact(surface, 2);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(surface.vertex_stiffness()[k], 0.0);
 }
 
 // A surface sliding under a sphere at rest drags it: after one step the

@@ -60,6 +60,12 @@ TEST(Messages, HelloRoundTripCarriesTheInterface) {
   EXPECT_EQ(parsed.interface->node_ids, hello.interface->node_ids);
   EXPECT_EQ(parsed.interface->coordinates, hello.interface->coordinates);
   EXPECT_EQ(parsed.interface->quads, hello.interface->quads);
+  EXPECT_TRUE(parsed.interface->node_masses.empty());
+  // The optional node masses travel in a seventh frame; a non-positive one is refused.
+  hello.interface->node_masses = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+  EXPECT_EQ(parse_hello(round_trip(make_hello(hello))).interface->node_masses, hello.interface->node_masses);
+  hello.interface->node_masses[2] = 0.0;
+  EXPECT_THROW(parse_hello(round_trip(make_hello(hello))), DecodeError);
 }
 
 TEST(Messages, StartRoundTrip) {
@@ -80,6 +86,11 @@ TEST(Messages, StartRoundTrip) {
   EXPECT_EQ(parsed.output_dir, "results/x");
   EXPECT_EQ(parsed.triangles, start.triangles);
   EXPECT_EQ(parsed.vertex_coordinates, start.vertex_coordinates);
+  EXPECT_TRUE(parsed.vertex_masses.empty());
+  start.vertex_masses = {1.0, 2.0, 3.0, 4.0};  // optional sixth frame, one per vertex
+  EXPECT_EQ(parse_start(round_trip(make_start(start))).vertex_masses, start.vertex_masses);
+  start.vertex_masses.pop_back();
+  EXPECT_THROW(parse_start(round_trip(make_start(start))), DecodeError);
 }
 
 // Zero copy: the frame must reference the sender's array, not a copy, and

@@ -38,6 +38,18 @@ class InterfaceMap {
   /// linear, so is the total moment about any point or axis.
   void vertices_to_nodes(const double* vertex_force, double* node_force) const;
 
+  /// Effective vertex masses m_v for the stability of the interface springs
+  /// against the FE's lumped node masses M_n. With T the transpose of eq. 12
+  /// (vertices_to_nodes) and S_v the Gershgorin row sum of the springs at
+  /// vertex v (the DEM's sum over its contacts of N_v k), the springs' largest
+  /// eigenvalue on the nodes, M^-1 T K T^T, is at most
+  ///   max_n (sum_v T_nv S_v) / M_n <= max_v S_v max_{n: T_nv > 0} c_n / M_n,
+  /// c_n = sum_v T_nv (1 plus a quarter per quad around the node), since
+  /// every column of T sums to 1. So m_v = 1 / max_{n: T_nv > 0} (c_n / M_n),
+  /// and an explicit exchange of those forces is stable for
+  /// dt < 2 / sqrt(max_v S_v / m_v) (central differences, paper eq. 10).
+  std::vector<double> vertex_masses(const std::vector<double>& node_masses) const;
+
  private:
   std::size_t n_nodes_;
   std::vector<std::int64_t> quads_;

@@ -51,6 +51,21 @@ class CoupledSoil {
   /// advances the particles by dt, returns the 3V vertex forces of step n.
   const std::vector<double>& step(const double* positions, const double* velocities);
 
+  /// The vertices' effective masses (START; InterfaceMap::vertex_masses).
+  void set_vertex_masses(std::vector<double> masses);
+  /// The step the last step's interface springs allow against the pipe's
+  /// masses: 2 / sqrt(max_v S_v / m_v) (TriangleSurface::vertex_stiffness;
+  /// central differences, paper eq. 10), with the vertex that sets it;
+  /// infinity without masses or contacts. An explicit exchange of the soil's
+  /// forces past it makes the pipe's surface ring and grow (a light pipe on
+  /// stiff grains: cases/hard, `light-pipe`).
+  struct InterfaceStep {
+    double dt = INFINITY;
+    std::size_t vertex = 0;
+    double stiffness = 0.0, mass = 0.0;
+  };
+  InterfaceStep interface_stable_step() const;
+
   Simulation& simulation() { return *model_.simulation; }
   BoxScene& box() { return *model_.box; }
   TriangleSurface& interface() { return *interface_; }
@@ -68,6 +83,7 @@ class CoupledSoil {
   SceneModel model_;
   TriangleSurface* interface_ = nullptr;
   std::vector<double> forces_;
+  std::vector<double> vertex_masses_;
   std::size_t stand_in_around_ = 0;  // facets around the packing's stand-in pipe (0: none)
   double stand_in_radius_ = 0.0;
   double front_opening_radius_ = 0.0;

@@ -89,6 +89,7 @@ struct SurfaceContact {
   double overlap = 0.0;
   Vec3 force_on_surface = Vec3::Zero();  ///< F_N + F_T acting on the surface
   double normal_force = 0.0;
+  double spring = 0.0;  ///< max(K_N, K_T): the contact's stiffness against the surface's motion
 };
 
 class TriangleSurface : public Boundary {
@@ -162,6 +163,11 @@ class TriangleSurface : public Boundary {
 
   /// Results of the last interact().
   const std::vector<Vec3>& vertex_forces() const { return vertex_forces_; }
+  /// Per vertex, S_v = sum over the contacts of N_v max(K_N, K_T): the
+  /// Gershgorin row sum of the contact springs seen by the vertex's motion
+  /// (the block N_v N_w (K_N n n^T + K_T (I - n n^T)) has norm N_v N_w
+  /// max(K_N, K_T), and the N_w of a contact sum to 1), N/m.
+  const std::vector<double>& vertex_stiffness() const { return vertex_stiffness_; }
   const std::vector<SurfaceContact>& contacts() const { return contacts_; }
   Vec3 total_force() const;
   /// Moment of the contact forces about `origin` (Σ x_c × F_c, equal to
@@ -227,6 +233,7 @@ class TriangleSurface : public Boundary {
   std::vector<ParticleKeyedHistory<SurfaceContactState>::Entry> next_history_;
   std::vector<ParticleKeyedHistory<SurfaceContactState>::Entry> separated_;
   std::vector<Vec3> vertex_forces_;
+  std::vector<double> vertex_stiffness_;
   std::vector<Vec3> contact_couples_;
   struct ContactEnergy {
     double normal = 0.0, tangential = 0.0, rolling = 0.0;

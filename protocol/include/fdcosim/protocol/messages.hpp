@@ -34,6 +34,9 @@ struct InterfaceMesh {
   std::vector<std::int64_t> node_ids;  ///< N: the FE solver's own node numbers (for messages and output)
   std::vector<double> coordinates;     ///< 3N: x, y, z of each node, m
   std::vector<std::int64_t> quads;     ///< 4Q: node indices 0..N-1, counter-clockwise seen from the soil side
+  /// N or none: each node's lumped mass, kg (the coupler bounds the step at
+  /// which the interface springs stay stable against it; optional frame).
+  std::vector<double> node_masses;
 
   std::size_t n_nodes() const { return node_ids.size(); }
   std::size_t n_quads() const { return quads.size() / 4; }
@@ -60,6 +63,10 @@ struct StartInfo {
   std::string output_dir;                ///< where the participant writes its results
   std::vector<std::int64_t> triangles;   ///< DEM: 3T vertex indices of the interface triangles
   std::vector<double> vertex_coordinates;///< DEM: 3V initial vertex coordinates, m
+  /// DEM: V or none: each vertex's effective mass, kg, such that the
+  /// interface springs S_v (sum over its contacts of N_v k) keep the coupling
+  /// stable for dt < 2 / sqrt(max_v S_v / m_v) (InterfaceMap::vertex_masses).
+  std::vector<double> vertex_masses;
 };
 
 /// The coupler's answer to a timestep update: from step `effective_step` on,
