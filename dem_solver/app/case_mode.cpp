@@ -126,7 +126,7 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
   try {
     const protocol::StartInfo start = link.hello(soil.stable_timestep(), nullptr);
     soil.attach_interface(start.triangles, start.vertex_coordinates);
-    if (!start.vertex_masses.empty()) soil.set_vertex_masses(start.vertex_masses);
+    if (!start.vertex_masses.empty() && settings.interface_step_limit) soil.set_vertex_masses(start.vertex_masses);
     soil.set_timestep(link.dt());
     // The stable step announced to the coupler: the grains' own (HELLO),
     // lowered when the interface springs against the pipe's masses need it.
@@ -243,7 +243,7 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     }
     link.send_done(link.n_steps(), t);
     report_run_cost(soil.simulation(), link.n_steps(), std::chrono::steady_clock::now() - run_start);
-    if (!start.vertex_masses.empty())
+    if (!start.vertex_masses.empty() && settings.interface_step_limit)
       std::cout << "fdcosim-dem: the interface springs against the pipe's masses allowed a coupling step of "
                 << shortest_interface_step << " s at the least (the last coupling step " << link.dt() << " s)"
                 << std::endl;

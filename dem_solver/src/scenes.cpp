@@ -367,6 +367,10 @@ SceneSettings read_scene_settings(const cf::CaseFile& file) {
         "tunnelled_limit", static_cast<std::int64_t>(s.tunnelled_limit), 0, 1000000000,
         "stop the pull when more grains than this have tunnelled through the pipe or a wall (each lost its "
         "contact)"));
+    s.interface_step_limit = pull->boolean(
+        "interface_step_limit", s.interface_step_limit,
+        "coupled runs: lower the coupling step to what the interface springs allow against the pipe's masses, "
+        "and refuse a first step 10 times past it (false only to study a solver's own step alone)");
     s.stress_controlled_sides =
         pull->text("side_walls", "fixed", {"fixed", "stress"},
                    "the two side walls across the pipe during the coupled pull: fixed in place (paper 3.1), or "

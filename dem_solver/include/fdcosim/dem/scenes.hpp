@@ -18,7 +18,7 @@
 // stiffness_ratio, friction_angle, stiffness; [dem.box] size, surcharge,
 // servo_gain, servo_max_speed; [dem.pipe] radius, centre, n_around, n_along;
 // [dem.packing] file, porosity, loose_porosity, seed and the stage
-// settings; [dem.shell] thickness, psd (a zoned packing); [dem.pull] speed, displacement, side_walls, front_wall, front_opening_radius, overlap_limit, overlap_warning, tunnelled_limit; [dem.output] record_interval,
+// settings; [dem.shell] thickness, psd (a zoned packing); [dem.pull] speed, displacement, side_walls, front_wall, front_opening_radius, overlap_limit, overlap_warning, tunnelled_limit, interface_step_limit; [dem.output] record_interval,
 // snapshots, snapshots_at. cases/deposition/README.md and cases/rigid_pipe/README.md list
 // every key with its default and source.
 #pragma once
@@ -96,6 +96,11 @@ struct SceneSettings {
   /// warns (Simulation::set_overlap_warning), below overlap_limit.
   double overlap_warning = 0.05;
   std::size_t tunnelled_limit = 0;
+  /// [dem.pull] interface_step_limit: in a coupled run, lower the coupling
+  /// step to what the interface springs allow against the pipe's masses
+  /// (CoupledSoil::interface_stable_step); off only to study a solver's own
+  /// step alone (cases/hard).
+  bool interface_step_limit = true;
   double record_interval = 1e-3;    ///< s between two rows of the series
   bool snapshots = true;
   /// [dem.output] energy_balance: the coupled run keeps the soil's energy
