@@ -11,7 +11,8 @@
 // selects between values every lane computes, so a lane that does not slide
 // keeps its rotated F_T exactly, as the scalar code does. Walls and triangle
 // surfaces use the scalar pieces: a change of the contact law goes into both
-// places.
+// places, and tests/dem/test_contact_law_lanes.cpp holds the two to each
+// other over random contact states (to 1e-11: the FMA's rounding).
 #pragma once
 
 #include <fdcosim/dem/contact_law.hpp>
@@ -245,5 +246,11 @@ FDCOSIM_DEM_INLINE void compute(PairBlock& b, const PairParameters& p, double dt
     b.t2x[e] = arm2 * ncx + cpx, b.t2y[e] = arm2 * ncy + cpy, b.t2z[e] = arm2 * ncz + cpz;
   }
 }
+
+/// compute<Rolling, Twisting, Energy> for the variant 4 Rolling + 2 Twisting
+/// + Energy, as the pair kernel runs it (simulation.cpp: compiled for the
+/// processor's best x86-64 level); tests/dem/test_contact_law_lanes.cpp
+/// holds it to the scalar pieces of contact_law.hpp.
+void compute_block(PairBlock& block, const PairParameters& parameters, double dt, int variant);
 
 }  // namespace fdcosim::dem::lanes

@@ -415,8 +415,6 @@ void Simulation::compute_pair_forces(EnergyLedger* energy) {
     e ? pair_force_kernel<false, false, true>(energy) : pair_force_kernel<false, false, false>(energy);
 }
 
-namespace {
-
 // The block arithmetic (pair_lanes.hpp) is compiled for three x86-64 levels
 // and the best one the processor has is chosen when the program loads (GCC's
 // target_clones), so that a portable build computes 4 (AVX2) or 8 (AVX-512)
@@ -432,10 +430,8 @@ namespace {
 #define FDCOSIM_DEM_TARGET_CLONES
 #endif
 
-/// lanes::compute for the kernel variant 4 Rolling + 2 Twisting + Energy.
-FDCOSIM_DEM_TARGET_CLONES void compute_block(lanes::PairBlock& block,
-                                             const lanes::PairParameters& parameters, double dt,
-                                             int variant) {
+FDCOSIM_DEM_TARGET_CLONES void lanes::compute_block(lanes::PairBlock& block, const lanes::PairParameters& parameters,
+                                                   double dt, int variant) {
   switch (variant) {
     case 0: lanes::compute<false, false, false>(block, parameters, dt); break;
     case 1: lanes::compute<false, false, true>(block, parameters, dt); break;
@@ -447,6 +443,8 @@ FDCOSIM_DEM_TARGET_CLONES void compute_block(lanes::PairBlock& block,
     default: lanes::compute<true, true, true>(block, parameters, dt); break;
   }
 }
+
+namespace {
 
 #if defined(__GNUC__)
 #define FDCOSIM_DEM_NOINLINE __attribute__((noinline))
