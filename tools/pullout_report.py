@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """Report of a pull-out run: summary.json, report.md and PNG plots with the
-paper's values drawn on the same axes (issue 5, items 1-8), and the soil
+paper's values drawn on the same axes (Figures 9-14 and Table 3), and the soil
 around the pipe from the DEM snapshots (Figures 15-16).
 
 usage: tools/pullout_report.py RESULTS_DIR [--case-name NAME] [--wall-time S] [--compare DIR ...]
 
 --compare DIR draws another run's curves on the force and strain plots and
 adds its peak to report.md: the same case with the Kondner pipe, or at half
-the pull speed (item 8 and the quasi-static check of issue 5), e.g.
+the pull speed (the quasi-static check), e.g.
     tools/pullout_report.py results/quick --compare results/quick_kondner
 
 Reads what the run wrote in RESULTS_DIR (see load_run below) and writes
@@ -813,7 +813,7 @@ def write_report(results, case_name, wall_time, compare=()):
             for k, zone in enumerate(paper.ZONES):
                 cells.append("%.2f | %.2f" % (paper.PAPER_ZONES_PA[loc][k] / 1e3, pressures[zone][loc] / 1e3))
             lines.append("| %s | %.2f | %s |" % (loc, paper.HOEG_PA[loc] / 1e3, " | ".join(cells)))
-        lines += ["", "Against Hoeg's solution, the issue's criterion ±15 % (the paper's own), per zone:", "",
+        lines += ["", "Against Hoeg's solution, within the paper's own ±15 %, per zone:", "",
                   "| location | Hoeg | " + " | ".join("fdcosim %s" % z for z in paper.ZONES) + " | within ±15 % |",
                   "|---|---|" + "---|" * len(paper.ZONES) + "---|"]
         for loc in paper.LOCATIONS:

@@ -1,3 +1,3 @@
 add_executable(test_case_reader test_case_reader.cpp)
 target_link_libraries(test_case_reader PRIVATE fdcosim_case GTest::gtest_main)
-gtest_discover_tests(test_case_reader)
+gtest_discover_tests(test_case_reader PROPERTIES LABELS case)

@@ -1,7 +1,6 @@
 // The case reader turns every kind of bad input into one error that names the
-// file, the dotted key, the value and what was expected (issue 2: "an unknown
-// key, a wrong type, a value out of range or a missing required key is an
-// error naming the key, the value and what was expected").
+// file, the dotted key, the value and what was expected: an unknown key, a
+// wrong type, a value out of range and a missing required key.
 #include "fdcosim/case/case_reader.hpp"
 
 #include <gtest/gtest.h>

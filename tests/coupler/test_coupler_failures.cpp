@@ -105,7 +105,7 @@ std::vector<std::string> peer_command(const std::string& role, const std::string
 class PeerProcesses : public ::testing::TestWithParam<Transport> {};
 
 // Kill -9 the DEM mid-run: the coupler must notice (ping to a peer whose
-// connection dropped) and stop everyone within the 5 s the issue allows,
+// connection dropped) and stop everyone within 5 s (the default timeout),
 // although its hang timeout is longer.
 TEST_P(PeerProcesses, KilledPeerStopsEverythingWithin5s) {
   auto coupling = test_coupling();

@@ -6,7 +6,8 @@
 //   sum to the wall's: exact up to rounding (1e-12);
 // - on two stacks of spheres of unequal height under one top wall, the
 //   membrane comes down on both and each stack carries the surcharge over its
-//   own half of the wall (within 2 %, the servo criterion of the issue),
+//   own half of the wall (within 2 %, the servo wall's criterion,
+//   test_servo_wall.cpp),
 //   while a rigid plate rests on the taller stack alone and puts all of the
 //   surcharge on it. The bottom carries weight + surcharge in both (1 %: the
 //   stacks are at rest; the residual is the damped vibration).

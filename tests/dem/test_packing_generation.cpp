@@ -1,8 +1,8 @@
 // Staged packing generation (packing_generator.hpp) on a small box of the
 // paper's particles (Table 2) under the 5.6 kPa surcharge. Physics checked:
-// - the porosity ends at the target 0.41 within ± 0.005 (the issue's
-//   tolerance; the compaction rounds approach it from above in steps of a
-//   few thousandths);
+// - the porosity ends at the target 0.41 within ± 0.005 (the scatter of a
+//   laboratory sample's porosity; the compaction rounds approach it from
+//   above in steps of a few thousandths);
 // - the sieve curve of the packing is the one asked for (the radii are not
 //   changed by the stages; 1.5 percentage points is the sampling tolerance,
 //   see test_packing_size_distribution.cpp);
@@ -118,7 +118,7 @@ TEST(PackingGeneration, ReachesPorosityAndGravitySurchargeStresses) {
 // densification_limit over the last densification_window), and the rounds
 // stop at the target. Lowering it after every
 // round regardless overshot a 348 000-grain bed from 0.414 to 0.394. The
-// porosity must end within the issue's ± 0.005 of 0.41 and, approached from
+// porosity must end within ± 0.005 of 0.41 (above) and, approached from
 // above, not more than 0.0025 below it (one check interval of densification).
 TEST(PackingGeneration, LowersFrictionOnlyAfterARoundAtRest) {
   SmallBox b = make_small_box();

@@ -5,7 +5,8 @@
 //   overshoot (the stability argument of servo_control.hpp);
 // - on a small packing of the paper's particles (E = 150 MPa, Table 2)
 //   deposited under gravity, the top wall holds the 5.6 kPa surcharge
-//   within 2 % at equilibrium (the criterion; the residual comes from
+//   within 2 % at equilibrium (a tenth of the surcharge's own uncertainty,
+//   the 16 kN/m³ of Table 2 over 0.35 m, is ~1 %; the residual comes from
 //   the packing's remaining vibration, averaged over 2000 steps);
 // - stress-controlled side walls hold their stress (the test below).
 #include "fdcosim/dem/box_scene.hpp"

@@ -109,7 +109,7 @@ TEST(Simulation, RepeatedRunsAreIdentical) {
 // elastic + dissipated (friction, rolling, local damping) equals the work of
 // gravity. Every work term uses the mid-step velocity, so only the elastic
 // energy carries leapfrog's O((ω dt)²) error: the balance closes to well under
-// the 1 % of the gravity work the issue asks for.
+// 1 % of the gravity work (the coupled balance's tolerance, docs/stability.md).
 TEST(Simulation, EnergyBalanceClosesOverADeposition) {
   auto sim = deposition(1, true, false);
   const auto steps = static_cast<std::int64_t>(0.25 / sim->timestep());

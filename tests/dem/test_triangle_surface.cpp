@@ -352,7 +352,8 @@ namespace {
 // Energy bookkeeping with a triangle surface (energy.hpp): spheres dropped
 // with random spins onto a frictional triangulated floor bounce, slide and
 // come to rest. kinetic + elastic + dissipated = initial + work of gravity
-// and of the surface, within 1 % of the gravity work (the criterion;
+// and of the surface, within 1 % of the gravity work (the coupled balance's
+// tolerance, docs/stability.md;
 // what remains is the O(dt²) error of the elastic term, see energy.hpp).
 TEST(TriangleSurface, EnergyBalanceClosesWithAFrictionalFloor) {
   Scene scene(0.5);

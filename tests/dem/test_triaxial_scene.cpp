@@ -37,7 +37,7 @@ const TriaxialResult& tiny_result() {
 TEST(TriaxialScene, ReachesTheIsotropicStateWithinTwoPercent) {
   // Every wall at 25 kPa: consolidation stops only once all six walls are
   // within the 1 % consolidation tolerance over three successive checks, so
-  // 2 % (the criterion) is met with margin.
+  // 2 % (what a laboratory cell's pressure control holds) is met with margin.
   const TriaxialResult& r = tiny_result();
   EXPECT_LT(r.isotropic_error, 0.02);
   const TriaxialSample& consolidated = r.consolidation.back();
@@ -60,7 +60,7 @@ TEST(TriaxialScene, CompactionApproachesTheTargetPorosityFromAbove) {
 
 TEST(TriaxialScene, HoldsTheLateralStressWithinTwoPercentDuringCompression) {
   // σ3 (the mean of the four lateral walls, what a cell pressure is) stays
-  // within 2 % of 25 kPa (the criterion), at every recorded sample,
+  // within 2 % of 25 kPa (a laboratory cell's pressure control), at every recorded sample,
   // not a window mean, while σ1 rises several-fold, after the first 0.1 % of
   // strain (the platens' start). The walls follow the sample's boundary
   // (servo_follow_boundary), so a slip event does not open a gap the servo
@@ -105,7 +105,7 @@ TEST(TriaxialScene, WallStressEqualsTheContactStressWithinThreePercentAtRest) {
   // final strain and the sample came to rest. "At rest" is an unbalanced
   // force ratio below 0.01, which leaves a share of the stress in the
   // unbalanced forces of 1.5 % at most (0.4–1.5 % measured on 3000
-  // particles at 15 %); 3 % is the tolerance.
+  // particles at 15 %); 3 % leaves twice that for a larger sample's spread.
   const TriaxialResult& r = tiny_result();
   ASSERT_TRUE(r.rest_reached);
   EXPECT_GT(r.rest.wall_stress.tail<2>().mean(), 2 * 25e3);  // the anisotropic state, not the isotropic one

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""End-to-end test of the coupled pull-out (issue 5, "Tests"): a reduced
+"""End-to-end test of the coupled pull-out: a reduced
 pull-out (tests/end_to_end/pullout_tiny.toml) through the launcher, the
 coupler, the FE and the DEM process, checked against physical invariants:
 

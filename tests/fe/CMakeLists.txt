@@ -15,10 +15,10 @@ set(fe_tests
 foreach(name ${fe_tests})
   add_executable(fe_${name} ${name}.cpp)
   target_link_libraries(fe_${name} PRIVATE fdcosim_fe GTest::gtest_main)
-  gtest_discover_tests(fe_${name} TEST_PREFIX "fe." DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(fe_${name} TEST_PREFIX "fe." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fe)
 endforeach()
 
 # fdcosim-fe as a participant of the real coupler (with a stand-in DEM).
 add_executable(fe_test_coupled_run test_coupled_run.cpp)
 target_link_libraries(fe_test_coupled_run PRIVATE fdcosim_fe fdcosim_coupler fdcosim_participant GTest::gtest_main)
-gtest_discover_tests(fe_test_coupled_run TEST_PREFIX "fe." DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(fe_test_coupled_run TEST_PREFIX "fe." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fe)

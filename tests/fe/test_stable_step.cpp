@@ -1,8 +1,9 @@
 // The stable step of the explicit scheme, paper eq. (10)-(11).
 // - Gershgorin's theorem: the eq. (11) bound is never below the largest
 //   eigenvalue of M^-1 K (Lanczos, converged to 1e-10, hence the 1e-8
-//   margin), and on the paper mesh it is within a factor 2.5 of it (the
-//   issue's requirement: the bound must not waste more than that).
+//   margin), and on the paper mesh it is within a factor 2.5 of it (a
+//   bound that wasted more would cost more FE substeps than the 1.6 of the
+//   step it gives up, sqrt(2.5)).
 // - Central differences are stable exactly up to dt = 2 / omega_max: a run
 //   at 1.05 x the true critical step grows by ~1.9x per step in its highest
 //   mode and must be stopped with a clear error; at 0.9 x it stays bounded.

@@ -1,6 +1,5 @@
 // The stage cache reuses a stage only when every input that decides its
-// result is unchanged (issue 5: "a later run reuses a saved stage whose inputs
-// are unchanged"), and never reuses a stage that did not complete.
+// result is unchanged, and never reuses a stage that did not complete.
 #include "fdcosim/launcher/stage_cache.hpp"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Stages of a scene are redone only when an input that decides them changed
-// (issue 5: "a later run reuses a saved stage whose inputs are unchanged
-// instead of redoing it ... and says so"), and a failed stage is never kept.
+// (a later run reuses a saved stage whose inputs are unchanged, and says
+// so), and a failed stage is never kept.
 // The solver's part of the key is the format version it declares for the
 // stage (`--stage-version NAME`), not its bytes: a rebuilt DEM reuses the
 // 11-17 minute packing of the full case unless it declares a new version.

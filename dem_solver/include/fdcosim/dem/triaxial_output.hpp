@@ -25,8 +25,9 @@ namespace fdcosim::dem {
 // walls), all at the instant the step's forces were evaluated
 // (TriaxialCell::StressBalance):
 
-/// |σ_LW,ii / σ_wall,i − 1|: the issue's "wall stress equals the contact
-/// stress"; it holds to the share of the unbalanced forces below.
+/// |σ_LW,ii / σ_wall,i − 1|: the wall stress against the contact (Love–Weber)
+/// stress of the sample; at rest they agree to the share of the unbalanced
+/// forces below.
 double wall_contact_stress_mismatch(const TriaxialResult& result);
 
 /// Mean of σ_LW,ii / σ_wall,i − 1 per axis over the same samples: the

@@ -75,8 +75,8 @@ struct TriaxialSettings {
   std::int64_t expansion_steps = 10000;
   /// Compaction stops once the interior porosity is below target + this.
   /// 0.002: the peak friction angle changes by up to 0.6° per 0.001 of
-  /// interior porosity (cases/triaxial_frs/README.md), so the issue's ±0.005
-  /// would allow ±3° between two samples.
+  /// interior porosity (cases/triaxial_frs/README.md), so a tolerance of
+  /// ±0.005 would allow ±3° between two samples.
   double porosity_tolerance = 0.002;
   double friction_reduction = 0.8;        // factor on μ per compaction round (first step; later ones: secant)
   /// Micro friction of the first compaction round, degrees (0: the soil's),
