@@ -32,7 +32,6 @@ add_compile_options(-Wall -Wextra)
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
-find_package(Boost REQUIRED)
 find_package(GTest REQUIRED)
 find_package(PkgConfig REQUIRED)
 # libzmq: only zmq.h and the library. Its pkg-config file adds mit-krb5's

@@ -11,7 +11,6 @@ packages=(
   libeigen3-dev           # small dense linear algebra
   libzmq3-dev cppzmq-dev  # the coupling transport
   libhdf5-dev             # every output file, traces, saved states
-  libboost-dev
   libgtest-dev            # the test suite
   libtomlplusplus-dev     # case files (TOML)
   python3 python3-numpy python3-matplotlib python3-h5py  # tools/: plots, reports
