@@ -625,7 +625,8 @@ def largest_overlap_ratio(results):
     in the run (dem_interface.csv, column largest_overlap_ratio, its running
     largest at the neighbour rebuilds); None without the column. The linear
     law holds to a few per cent; the DEM warns past [dem.pull]
-    overlap_warning (0.05) and stops past overlap_limit (0.1)."""
+    overlap_warning (0.05 unless the case sets it) and stops past
+    overlap_limit (0.1)."""
     data = dem_interface_series(results)
     if data is None or data.size < 1 or "largest_overlap_ratio" not in data.dtype.names:
         return None
@@ -790,9 +791,12 @@ def write_report(results, case_name, wall_time, compare=()):
                                          "quasi-static" if inertial["value"] < 1e-3 else "the dense inertial regime"
                                          if inertial["value"] < 0.1 else "a rapid flow")]
     if overlap is not None:
+        # the DEM's own warning level ([dem.pull] overlap_warning, scenes.hpp's default)
+        warning = case_of(results).get("dem", {}).get("pull", {}).get("overlap_warning", 0.05)
         lines += ["", "Largest grain overlap in the run: %.2g of the smaller radius%s." % (
-            overlap, "" if overlap <= 0.05 else
-            " (**past 5 %%**: the linear contact law is stretched; stiffer grains or a lighter load)")]
+            overlap, "" if not warning or overlap <= warning else
+            " (**past the warning level %g**: the linear contact law is stretched; stiffer grains or a lighter "
+            "load)" % warning)]
     if balance:
         lines += ["", energy_balance.balance_line(balance)]
     if "pipe_quasi_static" in summary:

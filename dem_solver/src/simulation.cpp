@@ -157,8 +157,7 @@ void Simulation::prepare_step() {
   if (step_prepared_) throw std::logic_error("Simulation::prepare_step twice without finish_step()");
   if (rebuild_due()) {
     rebuild_neighbours(nullptr);
-    stop_on_deep_overlap();  // overlaps grow smoothly: at the rebuilds is soon enough
-    monitor_overlap();
+    check_overlaps();  // overlaps grow smoothly: at the rebuilds is soon enough
   }
   step_energy_ = EnergyLedger{};
   EnergyLedger* energy = settings_.track_energy ? &step_energy_ : nullptr;
@@ -298,9 +297,19 @@ bool Simulation::any_overlap_beyond_limit() const {
   return false;
 }
 
-void Simulation::stop_on_deep_overlap() const {
-  if (overlap_limit_ <= 0.0 || !any_overlap_beyond_limit()) return;
-  const LargestOverlap largest = largest_overlap();  // only to name them
+void Simulation::check_overlaps() {
+  // Without the monitor, the pair list is scanned without a square root;
+  // with it, the one pass that finds the largest overlap serves both.
+  if (overlap_warning_ <= 0.0) {
+    if (overlap_limit_ > 0.0 && any_overlap_beyond_limit()) stop_on_deep_overlap(largest_overlap());
+    return;
+  }
+  const LargestOverlap now = largest_overlap();
+  if (overlap_limit_ > 0.0 && now.ratio > overlap_limit_) stop_on_deep_overlap(now);
+  monitor_overlap(now);
+}
+
+void Simulation::stop_on_deep_overlap(const LargestOverlap& largest) const {
   std::ostringstream message;
   message << "DEM: grains " << largest.id1 << " and " << largest.id2 << " overlap by " << largest.overlap
           << " m, " << largest.ratio << " of the smaller radius, in step " << step_ << " (t = " << time_
@@ -317,9 +326,7 @@ void Simulation::set_overlap_warning(double fraction, std::function<void(const s
   overlap_warned_ = false;
 }
 
-void Simulation::monitor_overlap() {
-  if (overlap_warning_ <= 0.0) return;
-  const LargestOverlap now = largest_overlap();
+void Simulation::monitor_overlap(const LargestOverlap& now) {
   if (largest_overlap_seen_.step < 0 || now.ratio > largest_overlap_seen_.overlap.ratio)
     largest_overlap_seen_ = {now, step_, time_};
   if (overlap_warned_ || now.ratio <= overlap_warning_) return;

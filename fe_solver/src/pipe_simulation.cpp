@@ -19,6 +19,7 @@ PipeSimulation::PipeSimulation(FeSettings settings)
                      : constant_tangent                 ? 0
                                                         : 2000;
   solver_.set_time_step(settings_.timestep.safety * evaluate_stable_step());
+  announced_stable_step_ = last_stable_step_;
 }
 
 double PipeSimulation::stable_step_bound() {
@@ -45,17 +46,14 @@ bool PipeSimulation::advance(const double* interface_forces, bool defer_internal
   const bool recompute = recompute_every_ != 0 && solver_.step_count() % recompute_every_ == 0;
   if (!defer_internal_force || recompute) solver_.update_internal_force();
   if (!recompute) return false;
-  const double announced = last_stable_step_;
   const double stable = evaluate_stable_step();
   // A coupler sets the step from the stable step and its own safety: it is
   // told of every fall of the stable step by more than 1 %, so that its
   // safety holds throughout (it keeps its step when the fall does not need
   // more substeps).
   if (step_owned_by_coupler_) {
-    if (stable >= 0.99 * announced) {
-      last_stable_step_ = announced;
-      return false;
-    }
+    if (stable >= 0.99 * announced_stable_step_) return false;
+    announced_stable_step_ = stable;
     return true;
   }
   const double safe = settings_.timestep.safety * stable;

@@ -202,8 +202,9 @@ class Simulation {
   void stop_on_non_finite_state() const;
   /// The guards of set_overlap_limit and set_tunnelled_limit.
   void stop_on_runaway_grain() const;
-  void stop_on_deep_overlap() const;
-  void monitor_overlap();
+  void check_overlaps();  ///< the overlap limit and the monitor, at a rebuild
+  [[noreturn]] void stop_on_deep_overlap(const LargestOverlap& largest) const;
+  void monitor_overlap(const LargestOverlap& now);
   bool any_overlap_beyond_limit() const;
   void stop_on_tunnelling() const;
   void stop_on_kinetic_energy_growth() const;

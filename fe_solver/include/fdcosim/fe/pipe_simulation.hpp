@@ -45,8 +45,8 @@ class PipeSimulation {
   /// recompute_every steps; returns true when safety * the new stable step is
   /// below the step in use, and the step is lowered to it. When the step is
   /// owned by a coupler (set_step_owned_by_coupler), returns true when the
-  /// stable step has fallen by more than 1 % since the coupler was last told
-  /// (last_stable_step()), and the coupler must be told.
+  /// stable step has fallen by more than 1 % since the coupler was last told,
+  /// and the coupler must be told last_stable_step().
   ///
   /// With `defer_internal_force`, the step ends before f_int(u_{n+1}) is
   /// evaluated (ExplicitSolver::advance_kinematics): complete_step() does it,
@@ -74,6 +74,7 @@ class PipeSimulation {
   NodalBlockMatrix stiffness_;
   std::size_t recompute_every_;
   double last_stable_step_ = 0.0;
+  double announced_stable_step_ = 0.0;  // the last one a coupler was told (hello or update)
   bool step_owned_by_coupler_ = false;
 };
 
