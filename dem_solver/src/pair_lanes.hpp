@@ -3,16 +3,14 @@
 // evaluates several contacts per SIMD instruction (some 250 floating-point
 // operations per contact, with three square roots and two divisions).
 //
-// Each lane does the arithmetic of the scalar pieces in contact_law.hpp, in
-// the same order: sphere_sphere_kinematics (YADE's ScGeom with
-// avoidGranularRatcheting), contact_stiffness (eq. 3–4, 8) and
-// evaluate_contact (eq. 2, 5–7 and YADE's twisting spring). Their branches
-// (Coulomb limit, rolling limit, rolling and twisting present or not) become
+// Each lane calls the law's one definition (contact_law.hpp, namespace law:
+// the sphere–sphere kinematics, the stiffnesses of eq. 3–4 and 8, and
+// eq. 2, 5–7 with YADE's twisting spring) in its branch-free form: the
+// Coulomb and rolling limits and the rolling and twisting parts become
 // selects between values every lane computes, so a lane that does not slide
-// keeps its rotated F_T exactly, as the scalar code does. Walls and triangle
-// surfaces use the scalar pieces: a change of the contact law goes into both
-// places, and tests/dem/test_contact_law_lanes.cpp holds the two to each
-// other over random contact states (to 1e-11: the FMA's rounding).
+// keeps its rotated F_T exactly, as a wall contact does.
+// tests/dem/test_contact_law_lanes.cpp holds the two forms to each other over
+// random contact states (to 1e-11: the FMA's rounding).
 #pragma once
 
 #include <fdcosim/dem/contact_law.hpp>
@@ -90,161 +88,53 @@ struct alignas(64) PairBlock {
   }
 };
 
+/// Lane e of a block: the law's branch-free form on that contact. A
+/// function of its own, so that its structs are the callee's locals: inside
+/// the `omp simd` loop itself they would be privatised as per-lane arrays
+/// (OpenMP's lowering runs before inlining), and stored to with scatters
+/// the vectoriser refuses.
+template <bool Rolling, bool Twisting, bool Energy>
+FDCOSIM_DEM_INLINE void compute_lane(PairBlock& b, const PairParameters& p, double dt, int e) {
+  const double r1 = b.r1[e], r2 = b.r2[e];
+  const law::Kinematics k = law::sphere_sphere_kinematics(
+      {b.bx[e], b.by[e], b.bz[e]}, std::sqrt(b.d2[e]), r1, r2, {b.dvx[e], b.dvy[e], b.dvz[e]},
+      {b.w1x[e], b.w1y[e], b.w1z[e]}, {b.w2x[e], b.w2y[e], b.w2z[e]}, dt);
+  const law::PairValues pair{p.stiffness_ratio[e],    p.tan_friction[e],       p.rolling_stiffness[e],
+                             p.rolling_lever_yade[e] != 0.0, p.rolling_limit[e], p.rolling_limit_yade[e] != 0.0,
+                             p.twisting_stiffness[e], p.twisting_limit[e]};
+  const double k1 = b.k1[e], k2 = b.k2[e];
+  const ContactStiffness s = law::stiffness(pair, k1 * k2 / (k1 + k2), r1, r2);  // eq. 3
+  law::History h{{b.ftx[e], b.fty[e], b.ftz[e]}, {b.mrx[e], b.mry[e], b.mrz[e]}, b.mt[e]};
+  const law::Response r = law::evaluate<Rolling, Twisting, true>(k, s, h);
+  b.ftx[e] = h.shear_force.x, b.fty[e] = h.shear_force.y, b.ftz[e] = h.shear_force.z;
+  if constexpr (Rolling) b.mrx[e] = h.rolling_moment.x, b.mry[e] = h.rolling_moment.y, b.mrz[e] = h.rolling_moment.z;
+  if constexpr (Twisting) b.mt[e] = h.twisting_moment;
+  if constexpr (Energy) {
+    const law::ElasticEnergy held = law::elastic_energy(s, k.overlap, h);
+    b.friction_dissipation[e] = r.friction_dissipation;
+    b.rolling_dissipation[e] = r.rolling_dissipation;
+    b.elastic_normal[e] = held.normal;
+    b.elastic_tangential[e] = held.tangential;
+    b.elastic_rolling[e] = (Rolling ? held.rolling : 0.0) + (Twisting ? held.twisting : 0.0);
+  }
+  // torques from the lever arms to the contact point in the middle of the
+  // overlap: body 1's arm +(r1 − Δ/2) n carries f1, body 2's −(r2 − Δ/2) n
+  // carries −f1; the couple is +c on 2 and −c on 1
+  const double arm1 = r1 - 0.5 * k.overlap, arm2 = r2 - 0.5 * k.overlap;
+  const law::V3 n_cross_f = law::cross(k.normal, r.force_on_1);
+  const law::V3 t1 = arm1 * n_cross_f - r.couple_on_2, t2 = arm2 * n_cross_f + r.couple_on_2;
+  b.f1x[e] = r.force_on_1.x, b.f1y[e] = r.force_on_1.y, b.f1z[e] = r.force_on_1.z;
+  b.t1x[e] = t1.x, b.t1y[e] = t1.y, b.t1z[e] = t1.z;
+  b.t2x[e] = t2.x, b.t2y[e] = t2.y, b.t2z[e] = t2.z;
+}
+
 /// Evaluates all kLanes lanes (the loop has a fixed trip count, so every
 /// lane runs the same vector code and a contact's result does not depend on
 /// its position in the block; lanes past the caller's count are ignored).
 template <bool Rolling, bool Twisting, bool Energy>
 FDCOSIM_DEM_INLINE void compute(PairBlock& b, const PairParameters& p, double dt) {
-  const double half_dt = 0.5 * dt;
 #pragma omp simd
-  for (int e = 0; e < kLanes; ++e) {
-    // sphere_sphere_kinematics
-    const double distance = std::sqrt(b.d2[e]);
-    const double inv_distance = 1.0 / distance;
-    const double nx = b.bx[e] * inv_distance, ny = b.by[e] * inv_distance,
-                 nz = b.bz[e] * inv_distance;
-    const double r1 = b.r1[e], r2 = b.r2[e];
-    const double overlap = r1 + r2 - distance;  // eq. 1
-    const double dvx = b.dvx[e], dvy = b.dvy[e], dvz = b.dvz[e];
-    // the old branch over the new distance (second-order difference, see contact_law.hpp)
-    const double ox = (b.bx[e] - dt * dvx) * inv_distance, oy = (b.by[e] - dt * dvy) * inv_distance,
-                 oz = (b.bz[e] - dt * dvz) * inv_distance;
-    const double frx = oy * nz - oz * ny, fry = oz * nx - ox * nz, frz = ox * ny - oy * nx;
-    const double w1x = b.w1x[e], w1y = b.w1y[e], w1z = b.w1z[e];
-    const double w2x = b.w2x[e], w2y = b.w2y[e], w2z = b.w2z[e];
-    const double spin = half_dt * (ox * (w1x + w2x) + oy * (w1y + w2y) + oz * (w1z + w2z));
-    const double twx = spin * ox, twy = spin * oy, twz = spin * oz;
-    const double ratchet = (r1 + r2) * inv_distance;
-    const double cx = r2 * w2x + r1 * w1x, cy = r2 * w2y + r1 * w1y, cz = r2 * w2z + r1 * w1z;
-    const double relx = ratchet * dvx - (cy * nz - cz * ny);
-    const double rely = ratchet * dvy - (cz * nx - cx * nz);
-    const double relz = ratchet * dvz - (cx * ny - cy * nx);
-    const double rel_n = nx * relx + ny * rely + nz * relz;
-    const double six = dt * (relx - rel_n * nx), siy = dt * (rely - rel_n * ny),
-                 siz = dt * (relz - rel_n * nz);
-
-    // contact_stiffness
-    const double k1 = b.k1[e], k2 = b.k2[e];
-    const double kn = k1 * k2 / (k1 + k2);  // eq. 3
-    const double kt = p.stiffness_ratio[e] * kn;
-
-    // evaluate_contact: F_N (eq. 2), F_T rotated with the contact plane,
-    // incremented and held to the Coulomb limit (eq. 5)
-    const double fn = kn * overlap;
-    double ftx = b.ftx[e], fty = b.fty[e], ftz = b.ftz[e];
-    {
-      const double ax = fty * frz - ftz * fry, ay = ftz * frx - ftx * frz, az = ftx * fry - fty * frx;
-      ftx -= ax, fty -= ay, ftz -= az;
-      const double qx = fty * twz - ftz * twy, qy = ftz * twx - ftx * twz, qz = ftx * twy - fty * twx;
-      ftx -= qx, fty -= qy, ftz -= qz;
-    }
-    ftx -= kt * six, fty -= kt * siy, ftz -= kt * siz;
-    // before the increment, as evaluate_contact forms it for the dissipation
-    const double old_x = ftx + kt * six, old_y = fty + kt * siy, old_z = ftz + kt * siz;
-    const double ft_max = fn * p.tan_friction[e];
-    const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
-    const bool sliding = ft2 > ft_max * ft_max;
-    const double slide_scale = ft_max / std::sqrt(ft2);
-    const double ft_scale = sliding ? slide_scale : 1.0;
-    ftx *= ft_scale, fty *= ft_scale, ftz *= ft_scale;
-    b.ftx[e] = ftx, b.fty[e] = fty, b.ftz[e] = ftz;
-    const double f1x = -fn * nx - ftx, f1y = -fn * ny - fty, f1z = -fn * nz - ftz;
-    if constexpr (Energy) {
-      // slip_dissipation(old, new, δΔ_T, K_T)
-      const double work =
-          -0.5 * ((old_x + ftx) * six + (old_y + fty) * siy + (old_z + ftz) * siz);
-      const double rise = -0.5 * ((ftx * ftx + fty * fty + ftz * ftz) -
-                                  (old_x * old_x + old_y * old_y + old_z * old_z)) / kt;
-      const double loss = work + rise;
-      const double sliding_loss = sliding ? loss : 0.0;
-      b.friction_dissipation[e] = kt > 0.0 ? sliding_loss : 0.0;
-      b.elastic_normal[e] = 0.5 * kn * overlap * overlap;
-      const double held = 0.5 * (ftx * ftx + fty * fty + ftz * ftz) / kt;
-      b.elastic_tangential[e] = kt > 0.0 ? held : 0.0;
-    }
-
-    double cpx = 0.0, cpy = 0.0, cpz = 0.0;  // couple on 2
-    double rolling_loss = 0.0, rolling_held = 0.0;
-    const double rrx = dt * (w2x - w1x), rry = dt * (w2y - w1y), rrz = dt * (w2z - w1z);
-    const double rr_n = nx * rrx + ny * rry + nz * rrz;
-    if constexpr (Rolling) {  // eq. 6–8
-      const double mean_radius = 0.5 * (r1 + r2);
-      const double product = r1 * r2, mean_square = mean_radius * mean_radius;
-      const double lever2 = p.rolling_lever_yade[e] != 0.0 ? product : mean_square;
-      const double kr = p.rolling_stiffness[e] * lever2 * kt;
-      const double smaller = r1 < r2 ? r1 : r2;
-      const double limit_lever = p.rolling_limit_yade[e] != 0.0 ? smaller : mean_radius;
-      const double limit = p.rolling_limit[e] * limit_lever;
-      const double rolling_limit = p.rolling_limit[e] >= 0.0 ? limit : -1.0;
-      const double bendx = rrx - rr_n * nx, bendy = rry - rr_n * ny, bendz = rrz - rr_n * nz;
-      double mx = b.mrx[e], my = b.mry[e], mz = b.mrz[e];
-      {
-        const double ax = my * frz - mz * fry, ay = mz * frx - mx * frz, az = mx * fry - my * frx;
-        mx -= ax, my -= ay, mz -= az;
-        const double qx = my * twz - mz * twy, qy = mz * twx - mx * twz, qz = mx * twy - my * twx;
-        mx -= qx, my -= qy, mz -= qz;
-      }
-      const double mold_x = mx, mold_y = my, mold_z = mz;
-      mx -= kr * bendx, my -= kr * bendy, mz -= kr * bendz;
-      const double m_max = rolling_limit * fn;  // eq. 7
-      const double m2 = mx * mx + my * my + mz * mz;
-      const bool rolling_slip = rolling_limit >= 0.0 && m2 > m_max * m_max;
-      const double roll_scale = m_max / std::sqrt(m2);
-      const double m_scale = rolling_slip ? roll_scale : 1.0;
-      mx *= m_scale, my *= m_scale, mz *= m_scale;
-      const bool active = kr > 0.0;
-      if constexpr (Energy) {
-        const double work =
-            -0.5 * ((mold_x + mx) * bendx + (mold_y + my) * bendy + (mold_z + mz) * bendz);
-        const double rise =
-            -0.5 * ((mx * mx + my * my + mz * mz) -
-                    (mold_x * mold_x + mold_y * mold_y + mold_z * mold_z)) / kr;
-        const double loss = work + rise;
-        const double slip_loss = rolling_slip ? loss : 0.0;
-        rolling_loss = active ? slip_loss : 0.0;
-        const double held = 0.5 * (mx * mx + my * my + mz * mz) / kr;
-        rolling_held = active ? held : 0.0;
-      }
-      b.mrx[e] = active ? mx : b.mrx[e];
-      b.mry[e] = active ? my : b.mry[e];
-      b.mrz[e] = active ? mz : b.mrz[e];
-      cpx += active ? mx : 0.0, cpy += active ? my : 0.0, cpz += active ? mz : 0.0;
-    }
-    if constexpr (Twisting) {  // YADE's twisting spring about n
-      const double ktw = p.twisting_stiffness[e] * r1 * r2 * kt;
-      const double smaller = r1 < r2 ? r1 : r2;
-      const double limit = p.twisting_limit[e] * smaller;
-      const double twisting_limit = p.twisting_limit[e] >= 0.0 ? limit : -1.0;
-      const double mt_old = b.mt[e];
-      double mt = mt_old - ktw * rr_n;
-      const double mt_max = twisting_limit * fn;
-      const bool twist_slip = twisting_limit >= 0.0 && std::abs(mt) > mt_max;
-      const double held_limit = std::copysign(mt_max, mt);
-      mt = twist_slip ? held_limit : mt;
-      const bool active = ktw > 0.0;
-      if constexpr (Energy) {
-        const double loss = -0.5 * (mt_old + mt) * rr_n - 0.5 * (mt * mt - mt_old * mt_old) / ktw;
-        const double slip_loss = twist_slip ? loss : 0.0;
-        rolling_loss += active ? slip_loss : 0.0;
-        const double held = 0.5 * mt * mt / ktw;
-        rolling_held += active ? held : 0.0;
-      }
-      b.mt[e] = active ? mt : mt_old;
-      const double tx = mt * nx, ty = mt * ny, tz = mt * nz;
-      cpx += active ? tx : 0.0, cpy += active ? ty : 0.0, cpz += active ? tz : 0.0;
-    }
-    if constexpr (Energy) {
-      b.rolling_dissipation[e] = rolling_loss;
-      b.elastic_rolling[e] = rolling_held;
-    }
-
-    // lever arms to the contact point in the middle of the overlap
-    const double arm1 = r1 - 0.5 * overlap, arm2 = r2 - 0.5 * overlap;
-    const double ncx = ny * f1z - nz * f1y, ncy = nz * f1x - nx * f1z, ncz = nx * f1y - ny * f1x;
-    b.f1x[e] = f1x, b.f1y[e] = f1y, b.f1z[e] = f1z;
-    b.t1x[e] = arm1 * ncx - cpx, b.t1y[e] = arm1 * ncy - cpy, b.t1z[e] = arm1 * ncz - cpz;
-    b.t2x[e] = arm2 * ncx + cpx, b.t2y[e] = arm2 * ncy + cpy, b.t2z[e] = arm2 * ncz + cpz;
-  }
+  for (int e = 0; e < kLanes; ++e) compute_lane<Rolling, Twisting, Energy>(b, p, dt, e);
 }
 
 /// compute<Rolling, Twisting, Energy> for the variant 4 Rolling + 2 Twisting

@@ -1,6 +1,7 @@
-// The sphere–sphere law is written twice: the pair kernel's block of lanes
-// (pair_lanes.hpp, run as the kernel runs it, lanes::compute_block) and the
-// scalar pieces of contact_law.hpp that the walls and surfaces use
+// The sphere–sphere law has one definition (contact_law.hpp, namespace law)
+// in two forms: the branch-free one the pair kernel's block of lanes runs
+// (pair_lanes.hpp, called as the kernel calls it, lanes::compute_block) and
+// the branching one of the Eigen pieces the walls and surfaces use
 // (sphere_sphere_kinematics, sphere_sphere_stiffness, evaluate_contact,
 // contact_elastic_energy). Over many random contact states — radii 5–25 mm,
 // moduli 50 MPa–5 GPa, overlaps 1e-5–1e-2 of the radii, relative velocities
@@ -8,10 +9,11 @@
 // none to twice their limits (so that some slide and some stick), random
 // pair properties with rolling and twisting on and off, YADE's and the
 // paper's lever forms — both must give the same force, torques, updated
-// history and energies.
+// history and energies: a select that picks the wrong side, or a form that
+// drifts from the other, shows here.
 //
 // Tolerance: the two do the same operations in the same order (the lanes'
-// selects pick what the scalar branches compute), but the kernel is built
+// selects pick what the branches compute), but the kernel is built
 // for the processor's x86-64 level, where a fused multiply-add rounds once
 // where the scalar code rounds twice; some 250 operations per contact give
 // at most a few thousand ulp: 1e-11 of each quantity's scale (measured on
