@@ -35,6 +35,15 @@ namespace {
 
 const char* const lost_connection = "lost its connection (its process ended or its host is unreachable)";
 
+/// The FE's monitor frame (messages.hpp: the leading-end displacement in m,
+/// then the pull force in N) as the progress line names it: each name ends
+/// in the unit of its value (progress_line.hpp), `scale` takes the SI value to it.
+struct MonitorChannel {
+  const char* name;
+  double scale;
+};
+constexpr MonitorChannel fe_monitor_channels[] = {{"pull_mm", 1e3}, {"pull_force_n", 1.0}};
+
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 std::string format_time(double t) {
@@ -77,8 +86,7 @@ struct Coupler::Run {
   std::uint64_t dem_positions_sent = 0;
   std::uint64_t dem_forces_received = 0;
   std::uint64_t fe_forces_sent = 0;
-  double pull_displacement = 0.0;
-  double pull_force = 0.0;
+  std::vector<double> fe_monitor;  // the FE's last monitor frame, for the progress line
   std::size_t ignored_messages = 0;
   std::vector<double> previous_dem_forces;  // f_{n-1}, for lag_compensation
   std::vector<double> extrapolated_forces;  // f_n + L (f_n - f_{n-1}), for lag_compensation
@@ -269,10 +277,7 @@ struct Coupler::Run {
     if (view.positions.size() != 3 * map->n_nodes())
       fail_peer(Role::fe, "sent " + std::to_string(view.positions.size() / 3) + " positions for " +
                               std::to_string(map->n_nodes()) + " interface nodes");
-    if (view.monitor.size() >= 2) {
-      pull_displacement = view.monitor[0];
-      pull_force = view.monitor[1];
-    }
+    if (!view.monitor.empty()) fe_monitor.assign(view.monitor.begin(), view.monitor.end());
     record("fe/positions", n, view.positions.data(), view.positions.size());
     record("fe/velocities", n, view.velocities.data(), view.velocities.size());
     if (!view.monitor.empty()) record("fe/monitor", n, view.monitor.data(), view.monitor.size());
@@ -500,8 +505,10 @@ struct Coupler::Run {
     if (!force && seconds_since(last_progress) < config.progress_interval) return;
     last_progress = Clock::now();
     const std::uint64_t completed = std::min(fe_forces_sent, dem_forces_received);
-    *config.progress << protocol::progress_line(completed, n_steps, timeline->time_of(completed), end_time, pull_displacement,
-                                      pull_force)
+    std::vector<protocol::MonitorValue> monitors;
+    for (std::size_t i = 0; i < std::min(fe_monitor.size(), std::size(fe_monitor_channels)); ++i)
+      monitors.push_back({fe_monitor_channels[i].name, fe_monitor_channels[i].scale * fe_monitor[i]});
+    *config.progress << protocol::progress_line(completed, n_steps, timeline->time_of(completed), end_time, monitors)
                      << std::endl;
   }
 

@@ -5,6 +5,7 @@
 #include "fdcosim/dem/radial_profile.hpp"
 #include "fdcosim/dem/state_io.hpp"
 #include "fdcosim/dem/triaxial_case.hpp"
+#include "fdcosim/protocol/progress_line.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -212,9 +213,9 @@ int run_rigid_pipe(const SceneSettings& s, const std::filesystem::path& out) {
       peak = pull_force;
       peak_displacement = displacement;
     }
-    std::cout << "@progress step=" << n << " n_steps=" << n_steps << " time=" << simulation.time() - t0
-              << " end_time=" << duration << " pull_displacement=" << displacement
-              << " pull_force=" << pull_force << std::endl;
+    std::cout << protocol::progress_line(n, n_steps, simulation.time() - t0, duration,
+                                         {{"pull_mm", 1e3 * displacement}, {"pull_force_n", pull_force}})
+              << std::endl;
   }
   series.close();
   if (s.snapshots) snapshots.write(simulation);

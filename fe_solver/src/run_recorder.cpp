@@ -80,12 +80,4 @@ void RunRecorder::finish(const std::string& label, bool relaxed) {
   writer_.flush();
 }
 
-std::string progress_line(std::size_t step, std::size_t n_steps, double time, double end_time,
-                          double pull_displacement, double pull_force) {
-  std::ostringstream out;
-  out << "@progress step=" << step << " n_steps=" << n_steps << " time=" << time << " end_time=" << end_time
-      << " pull_displacement=" << pull_displacement << " pull_force=" << pull_force;
-  return out.str();
-}
-
 }  // namespace fdcosim::fe

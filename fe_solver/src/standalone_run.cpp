@@ -1,6 +1,7 @@
 #include <fdcosim/case/case_reader.hpp>
 #include <fdcosim/fe/fe_runs.hpp>
 #include <fdcosim/fe/run_recorder.hpp>
+#include <fdcosim/protocol/progress_line.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -54,8 +55,11 @@ int run_standalone(const std::filesystem::path& case_path, const std::filesystem
     }
     if (std::chrono::steady_clock::now() - last_report > std::chrono::seconds(1)) {
       last_report = std::chrono::steady_clock::now();
-      std::cout << progress_line(step, n_steps, t, duration, simulation.leading_end_displacement(),
-                                 simulation.pull_force())
+      // Named as the coupler names the FE's monitor frame: the leading-end
+      // displacement in mm, the pull force in N (progress_line.hpp).
+      std::cout << protocol::progress_line(step, n_steps, t, duration,
+                                           {{"pull_mm", 1e3 * simulation.leading_end_displacement()},
+                                            {"pull_force_n", simulation.pull_force()}})
                 << std::endl;
     }
   }

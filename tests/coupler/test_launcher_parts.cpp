@@ -1,6 +1,11 @@
-// Small parts of the launcher: the progress line round trip and the rate /
-// ETA it shows, and the endpoint conventions.
+// Small parts of the launcher: the progress line (its round trip, the
+// monitor names it refuses, what it shows and the rate / ETA), and the
+// endpoint conventions.
 #include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "fdcosim/coupler/endpoints.hpp"
 #include "fdcosim/launcher/progress.hpp"
@@ -9,28 +14,79 @@
 namespace fdcosim::launcher {
 namespace {
 
-// What the coupler prints is what the launcher reads (%.9g keeps 9 digits).
-TEST(ProgressLine, RoundTrip) {
-  const auto parsed = parse_progress_line(protocol::progress_line(1200, 41667, 0.0144, 0.5, 0.0012, 35.1));
+// What an emitter prints is what the launcher reads, every monitor by its
+// name and in its order (%.9g keeps 9 digits: the values below have fewer,
+// so they come back exactly as doubles parsed from the same text).
+TEST(ProgressLine, RoundTripWithSeveralMonitors) {
+  const auto parsed = parse_progress_line(protocol::progress_line(
+      1200, 41667, 0.0144, 0.5, {{"pull_mm", 1.2}, {"pull_force_n", 35.1}, {"contacts", 4312}, {"top_kpa", -25.5}}));
   ASSERT_TRUE(parsed);
   EXPECT_EQ(parsed->step, 1200u);
   EXPECT_EQ(parsed->n_steps, 41667u);
   EXPECT_DOUBLE_EQ(parsed->time, 0.0144);
-  EXPECT_DOUBLE_EQ(parsed->pull_displacement, 0.0012);
-  EXPECT_DOUBLE_EQ(parsed->pull_force, 35.1);
-  EXPECT_FALSE(parse_progress_line("[dem] step 3"));
-  EXPECT_FALSE(parse_progress_line("@progress step=abc n_steps=3"));
+  EXPECT_DOUBLE_EQ(parsed->end_time, 0.5);
+  ASSERT_EQ(parsed->monitors.size(), 4u);
+  const std::vector<std::string> names = {"pull_mm", "pull_force_n", "contacts", "top_kpa"};
+  const std::vector<double> values = {1.2, 35.1, 4312, -25.5};
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    EXPECT_EQ(parsed->monitors[i].name, names[i]);
+    EXPECT_DOUBLE_EQ(parsed->monitors[i].value, values[i]);
+  }
+  // A line of the fixed fields alone is a progress line too.
+  const auto bare = parse_progress_line(protocol::progress_line(3, 10, 0.3, 1.0));
+  ASSERT_TRUE(bare);
+  EXPECT_TRUE(bare->monitors.empty());
 }
 
-// 1000 steps in 2 s is 500 steps/s; 9000 steps remain: ETA 18 s.
-TEST(ProgressLine, RateAndEta) {
+// A name outside [a-z0-9_]+, a fixed field's name or a repeated name is the
+// emitter's mistake: refused when the line is made, not misread later.
+TEST(ProgressLine, BadMonitorNamesAreRefused) {
+  for (const char* bad : {"", "Pull_mm", "pull-mm", "pull mm", "pull=mm", "step", "n_steps", "time", "end_time"})
+    EXPECT_THROW(protocol::progress_line(1, 2, 0.0, 1.0, {{bad, 1.0}}), std::invalid_argument) << '"' << bad << '"';
+  EXPECT_THROW(protocol::progress_line(1, 2, 0.0, 1.0, {{"pull_mm", 1.0}, {"pull_mm", 2.0}}), std::invalid_argument);
+  EXPECT_NO_THROW(protocol::progress_line(1, 2, 0.0, 1.0, {{"layer_2_n", 1.0}}));
+}
+
+// What is not a well-formed progress line is not taken for one (the
+// launcher then shows it as an ordinary line of the process).
+TEST(ProgressLine, MalformedLinesAreNotProgress) {
+  EXPECT_FALSE(parse_progress_line("[dem] step 3"));
+  EXPECT_FALSE(parse_progress_line("@progress step=abc n_steps=3"));
+  EXPECT_FALSE(parse_progress_line("@progress time=0.1 end_time=1"));          // no step, n_steps
+  EXPECT_FALSE(parse_progress_line("@progress step=1 n_steps=3 Force=2"));     // not a monitor name
+  EXPECT_FALSE(parse_progress_line("@progress step=1 n_steps=3 wall=12s"));    // not all a number
+  EXPECT_FALSE(parse_progress_line("@progress step=1 n_steps=3 pull_mm"));     // no value
+}
+
+// The launcher shows names it has never heard of: by the unit their last
+// word names, else as they are.
+TEST(ProgressLine, UnknownNamesAreDisplayed) {
+  const auto parsed =
+      parse_progress_line("@progress step=5 n_steps=50 time=0.01 end_time=0.1 top_stress_kpa=25.04 contacts=812 "
+                          "overlap_ratio=0.0125 wall_force_kn=1.5");
+  ASSERT_TRUE(parsed);
+  ProgressDisplay display;
+  display.update(*parsed);
+  const std::string line = display.render();
+  EXPECT_NE(line.find("step 5/50  t = 0.01/0.1 s"), std::string::npos) << line;
+  EXPECT_NE(line.find("top stress 25.04 kPa"), std::string::npos) << line;
+  EXPECT_NE(line.find("contacts = 812"), std::string::npos) << line;
+  EXPECT_NE(line.find("overlap_ratio = 0.0125"), std::string::npos) << line;
+  EXPECT_NE(line.find("wall force 1.5 kN"), std::string::npos) << line;
+}
+
+// The pull-out's line, as the coupler and the solo solvers name it, shows
+// the leading-end displacement in mm and the pull force in N, as before the
+// names were generic. 1000 steps in 2 s is 500 steps/s; 9000 steps remain:
+// ETA 18 s.
+TEST(ProgressLine, PullOutRateAndEta) {
   ProgressDisplay display;
   const auto t0 = ProgressDisplay::Clock::now();
-  display.update({0, 10000, 0.0, 0.1, 0.0, 0.0}, t0);
-  display.update({1000, 10000, 0.01, 0.1, 0.002, 12.5}, t0 + std::chrono::seconds(2));
+  display.update({0, 10000, 0.0, 0.1, {{"pull_mm", 0.0}, {"pull_force_n", 0.0}}}, t0);
+  display.update({1000, 10000, 0.01, 0.1, {{"pull_mm", 2.0}, {"pull_force_n", 12.5}}}, t0 + std::chrono::seconds(2));
   const std::string line = display.render();
   EXPECT_NE(line.find("step 1000/10000"), std::string::npos) << line;
-  EXPECT_NE(line.find("pull 2.000 mm"), std::string::npos) << line;
+  EXPECT_NE(line.find("pull 2 mm  pull force 12.5 N"), std::string::npos) << line;
   EXPECT_NE(line.find("500 steps/s"), std::string::npos) << line;
   EXPECT_NE(line.find("ETA 18 s"), std::string::npos) << line;
 }

@@ -43,8 +43,4 @@ class RunRecorder {
   double largest_energy_ratio_ = 0.0, largest_energy_ratio_time_ = 0.0;
 };
 
-/// "@progress step=... n_steps=... time=... end_time=... pull_displacement=... pull_force=..."
-std::string progress_line(std::size_t step, std::size_t n_steps, double time, double end_time,
-                          double pull_displacement, double pull_force);
-
 }  // namespace fdcosim::fe
