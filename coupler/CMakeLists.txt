@@ -20,14 +20,19 @@ target_link_libraries(fdcosim-coupler PRIVATE fdcosim_coupler)
 add_library(fdcosim_launcher
   src/child_process.cpp
   src/progress.cpp
-  src/commands.cpp
+  src/supervisor.cpp
+  src/stage_runs.cpp
+  src/report.cpp
+  src/case_check.cpp
+  src/run_case.cpp
+  src/delegated_commands.cpp
   src/stage_cache.cpp
   src/stage_pipeline.cpp
   src/case_overrides.cpp)
 target_include_directories(fdcosim_launcher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fdcosim_launcher PUBLIC fdcosim_coupler fdcosim_case PRIVATE PkgConfig::TOMLPP)
 
-# The reports the launcher writes after a run ([report] script) and the study
+# The reports the launcher writes after a run ([report] command) and the study
 # runner of `fdcosim study` (tools/study.py) and the interface calibration of
 # `fdcosim calibrate` on a pull-out (tools/calibrate_interface.py) live beside the executables, in
 # share/fdcosim/, with Debian's python3 (which has the
@@ -37,10 +42,9 @@ if(NOT FDCOSIM_PYTHON)
   find_program(FDCOSIM_PYTHON python3 REQUIRED)
 endif()
 target_compile_definitions(fdcosim_launcher PRIVATE FDCOSIM_PYTHON="${FDCOSIM_PYTHON}")
-foreach(script pullout_report.py paper_reference.py energy_balance.py shear_band.py soil_stress.py study.py study_analysis.py calibrate_interface.py)
+foreach(script pullout_report.py plot_triaxial.py paper_reference.py energy_balance.py shear_band.py soil_stress.py study.py study_analysis.py calibrate_interface.py)
   configure_file(${PROJECT_SOURCE_DIR}/tools/${script} ${CMAKE_BINARY_DIR}/share/fdcosim/${script} COPYONLY)
 endforeach()
-configure_file(${PROJECT_SOURCE_DIR}/tools/plot_triaxial.py ${CMAKE_BINARY_DIR}/share/fdcosim/triaxial_report.py COPYONLY)
 
 add_executable(fdcosim apps/launcher_main.cpp)
 target_link_libraries(fdcosim PRIVATE fdcosim_launcher)

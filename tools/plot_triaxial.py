@@ -38,8 +38,9 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("results", help="folder with triaxial.h5 and summary.json")
     parser.add_argument("--out", help="PNG to write (default RESULTS/triaxial.png)")
-    # what the launcher passes to every report ([report] script = "triaxial");
-    # the run's own summary.json already has the case and its wall time
+    # what the pull-out's [report] command passes its report; accepted so a
+    # case may pass the same here. The run's own summary.json already has
+    # the case and its wall time
     parser.add_argument("--case-name", help=argparse.SUPPRESS)
     parser.add_argument("--wall-time", help=argparse.SUPPRESS)
     args = parser.parse_args()

@@ -585,7 +585,7 @@ class Study:
             return None
         summary_file = os.path.join(folder, "summary.json")
         if not os.path.isfile(summary_file):
-            # A case without [report] script = "pullout": write the report here.
+            # A case whose [report] command writes no summary.json: write the pull-out report here.
             import pullout_report
             pullout_report.write_report(folder, run["variant"], end - start)
         with open(summary_file) as fh:

@@ -2,7 +2,8 @@
 // fdcosim-fe and fdcosim-dem (symlinked into a temporary bin folder beside
 // the real fdcosim and fdcosim-coupler): a coupled run completes over ipc
 // and tcp, a killed solver ends the run with its own message, a broken case
-// is named by `fdcosim check`, and SIGTERM leaves no process behind.
+// is named by `fdcosim check`, the case's [report] command runs after the
+// run (and a bad one is refused first), and SIGTERM leaves no process behind.
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -13,6 +14,8 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "peer_process.hpp"
 
@@ -36,6 +39,12 @@ class Launcher : public ::testing::Test {
   void TearDown() override { fs::remove_all(root_); }
 
   void write_case(const std::string& name, const std::string& text) { std::ofstream(root_ / name) << text; }
+
+  /// A tool of the project as the launcher finds it: share/fdcosim/ beside the bin folder.
+  void write_tool(const std::string& name, const std::string& text) {
+    fs::create_directories(root_ / "share" / "fdcosim");
+    std::ofstream(root_ / "share" / "fdcosim" / name) << text;
+  }
 
   /// Runs `fdcosim ARGS` in the temp folder; returns the exit status, output in `output`.
   int fdcosim(const std::string& args, std::string& output, const std::string& env = "") {
@@ -80,6 +89,7 @@ TEST_F(Launcher, CoupledRunCompletesAndKeepsTheLogs) {
   EXPECT_TRUE(contains(output, "[coupler] fdcosim-coupler: run complete: 200 steps")) << output;
   EXPECT_TRUE(contains(output, "[fe] fdcosim-fe: done, 200 steps")) << output;
   EXPECT_TRUE(contains(output, "fdcosim: run complete")) << output;
+  EXPECT_TRUE(contains(output, "fdcosim: the case has no [report] command: no report written")) << output;
   for (const char* log : {"coupler.log", "fe.log", "dem.log"}) EXPECT_TRUE(fs::exists(root_ / "out" / "logs" / log)) << log;
   // The default endpoint is an ipc socket in the output folder; the coupler
   // removes it when it is done, so the folder holds results only.
@@ -138,6 +148,71 @@ TEST_F(Launcher, CheckNamesTheBrokenKey) {
   write_case("range.toml", "[case]\nname = \"x\"\n[coupling]\nn_steps = 10\ntimeout = -1\n");
   EXPECT_EQ(fdcosim("check range.toml", output), 1) << output;
   EXPECT_TRUE(contains(output, "coupling.timeout = -1")) << output;
+}
+
+// The report a case names in [report] command runs after a successful run,
+// found among the project's tools (share/fdcosim/ beside the bin folder),
+// under python3 for a .py, with the placeholders replaced: the marker it
+// writes holds the case's name and a wall time that covers the run.
+TEST_F(Launcher, ReportCommandRunsAfterASuccessfulRun) {
+  write_tool("marker_report.py",
+             "import sys\nopen(sys.argv[1] + '/report-marker', 'w').write(sys.argv[2] + ' ' + sys.argv[3])\n");
+  write_case("case.toml", std::string(coupled_case) + "[report]\ncommand = \"marker_report.py {results} {case} {wall_time}\"\n");
+  std::string output;
+  ASSERT_EQ(fdcosim("run case.toml --out out", output), 0) << output;
+  EXPECT_TRUE(contains(output, "fdcosim: report: ")) << output;
+  std::ifstream marker(root_ / "out" / "report-marker");
+  ASSERT_TRUE(marker) << output;
+  std::string case_name;
+  double wall_time = 0.0;
+  marker >> case_name >> wall_time;
+  EXPECT_EQ(case_name, "scripted");
+  EXPECT_GT(wall_time, 0.0);
+  EXPECT_LT(wall_time, 120.0);  // the test's own time limit
+}
+
+// A report that fails fails the run, with its exit status and its output.
+TEST_F(Launcher, FailingReportFailsTheRun) {
+  write_tool("failing_report.py", "import sys\nprint('failing_report: no results')\nsys.exit(4)\n");
+  write_case("case.toml", std::string(coupled_case) + "[report]\ncommand = \"failing_report.py {results}\"\n");
+  std::string output;
+  EXPECT_EQ(fdcosim("run case.toml --out out", output), 4) << output;
+  EXPECT_TRUE(contains(output, "fdcosim: run complete")) << output;
+  EXPECT_TRUE(contains(output, "failing_report: no results")) << output;
+  EXPECT_TRUE(contains(output, "fdcosim: error: the report failed (exit 4)")) << output;
+}
+
+// A bad [report] is refused before anything starts (no output folder is
+// made), by `fdcosim run` as by `fdcosim check`, naming the key, the value
+// and what was expected; a good one passes the check.
+TEST_F(Launcher, BadReportIsRefusedBeforeAnythingRuns) {
+  write_tool("marker_report.py", "print('a report')\n");
+  const std::string missing = (root_ / "share" / "fdcosim" / "no_such_report.py").string();
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"command = \"marker_report.py {result}\"",
+       "report.command = \"marker_report.py {result}\": unknown placeholder {result}: expected {results}, {case} "
+       "or {wall_time}"},
+      {"command = \"marker_report.py {results\"", "\"{\" without its \"}\" in \"{results\""},
+      {"command = \"marker_report.py results}\"", "\"}\" without its \"{\" in \"results}\""},
+      {"command = \"{results}/report.py\"", "expected a program first, not a placeholder"},
+      {"command = \"no_such_report.py {results}\"", "no program " + missing},
+      {"command = \" \"", "report.command = \" \": expected a program and its arguments"},
+      {"command = \"marker_report.py\"\ncomand = \"marker_report.py\"", "unknown key report.comand"},
+      {"script = \"pullout\"", "report.script = \"pullout\": replaced by [report] command"},
+  };
+  std::string output;
+  for (const auto& [lines, message] : bad) {
+    write_case("case.toml", std::string(coupled_case) + "[report]\n" + lines + "\n");
+    EXPECT_EQ(fdcosim("run case.toml --out out", output), 1) << output;
+    EXPECT_TRUE(contains(output, message)) << output;
+    EXPECT_FALSE(fs::exists(root_ / "out")) << output;
+    EXPECT_EQ(fdcosim("check case.toml", output), 1) << output;
+    EXPECT_TRUE(contains(output, message)) << output;
+  }
+  write_case("case.toml", std::string(coupled_case) +
+                              "[report]\ncommand = \"marker_report.py {results} --case-name {case}\"\n");
+  EXPECT_EQ(fdcosim("check case.toml", output), 0) << output;
+  EXPECT_TRUE(contains(output, "[report] are valid")) << output;
 }
 
 // SIGTERM to the launcher reaches every process; nothing is left running.

@@ -170,7 +170,11 @@ TEST(LauncherReport, TheExpectedErrorIsCheckedWithTheCase) {
   fs::create_symlink(FDCOSIM_LAUNCHER, root / "bin" / "fdcosim");
   fs::create_symlink(FDCOSIM_COUPLER, root / "bin" / "fdcosim-coupler");
   fs::create_symlink(FDCOSIM_DEM, root / "bin" / "fdcosim-dem");
-  const std::string base = std::string(dem_case) + "[report]\nscript = \"pullout\"\n[report.expected_error]\n"
+  // The report's program must exist among the tools beside the bin folder; check does not run it.
+  fs::create_directories(root / "share" / "fdcosim");
+  std::ofstream(root / "share" / "fdcosim" / "pullout_report.py") << "\n";
+  const std::string base = std::string(dem_case) + "[report]\ncommand = \"pullout_report.py {results}\"\n"
+                           "[report.expected_error]\n"
                            "reference = \"cases/pullout_mdpe\"\nsource = \"docs/validation.md\"\n";
   auto check = [&](const std::string& extra, std::string& output) {
     std::ofstream(root / "case.toml") << base << extra;

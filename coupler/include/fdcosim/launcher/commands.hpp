@@ -25,14 +25,16 @@ struct RunOptions {
 /// runs that solver alone), relays their logs with a prefix (and into
 /// <out>/logs/), shows the live progress line, forwards a signal to all,
 /// and returns the exit code: 0, or 1 with the failing process's message.
-/// A case with stages (stage_pipeline.hpp) first runs or reuses each stage.
+/// A case with stages (stage_pipeline.hpp) first runs or reuses each stage;
+/// after a successful run the case's [report] command runs (report.hpp;
+/// its exit status is then the result).
 /// With overrides the case with them is checked first (check_case; nothing
 /// starts if it fails), and each run folder gets it as case.toml, the file
 /// its processes read.
 int run_case(const RunOptions& options);
 
-/// Validates [case], [coupling], [output] and runs each participant's
-/// `--check CASE` (with the overrides applied: an error naming a key an
+/// Validates [case], [coupling], [output], [stages], [report] and runs each
+/// participant's `--check CASE` (with the overrides applied: an error naming a key an
 /// override set is repeated naming the override). Returns 0 when every
 /// section is valid. Uses case_path, bin_dir and overrides.
 int check_case(const RunOptions& options);

@@ -1,0 +1,291 @@
+#include "fdcosim/launcher/supervisor.hpp"
+
+#include <poll.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <deque>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <vector>
+
+#include "fdcosim/case/case_reader.hpp"
+#include "fdcosim/coupler/endpoints.hpp"
+#include "fdcosim/coupler/settings.hpp"
+#include "fdcosim/launcher/child_process.hpp"
+#include "fdcosim/launcher/programs.hpp"
+#include "fdcosim/launcher/progress.hpp"
+#include "fdcosim/launcher/stage_pipeline.hpp"
+
+namespace fdcosim::launcher {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using protocol::Role;
+
+/// Seconds the others get to stop on their own after one process failed
+/// (the coupler tells the solvers to stop), then SIGTERM, then SIGKILL.
+constexpr double grace_after_failure = 5.0;
+constexpr double grace_after_sigterm = 3.0;
+constexpr double endpoint_wait = 20.0;
+
+/// One child with its line buffers, its log file and its last stderr lines.
+struct Watched {
+  std::unique_ptr<ChildProcess> child;
+  std::string tag;
+  std::string out_partial, err_partial;
+  std::ofstream log;
+  std::deque<std::string> last_errors;
+  bool has_error_lines = false;
+  std::optional<Clock::time_point> failed_at;
+};
+
+class Supervisor {
+ public:
+  Supervisor(const RunOptions& options, const ResolvedCase& resolved, RunPlan plan)
+      : options_(options), resolved_(resolved), plan_(std::move(plan)) {
+    live_ = ::isatty(STDOUT_FILENO);
+  }
+
+  int run() {
+    const casefile::CaseFile file = resolved_.read();
+    const casefile::Section root = file.root();
+    coupler::CaseSettings settings = coupler::read_case_settings(root);
+    read_stage_plans(root);  // validated (and marked read) here; run by run_case
+    if (plan_.stage_solver) settings.participants = {*plan_.stage_solver};
+    const bool coupled = settings.has(Role::fe) && settings.has(Role::dem);
+    const coupler::CouplingSettings coupling = coupler::read_coupling_settings(root, coupled);
+    coupler::validate_top_level(root);
+    if (settings.participants.empty()) throw std::runtime_error(file.file().string() + ": case.participants is empty");
+    out_ = plan_.out ? *plan_.out : options_.out ? *options_.out : settings.output_dir;
+    case_name_ = settings.name;
+    case_arg_ = resolved_.file_for(out_).string();  // with --set: the case as run, written into out_
+    std::filesystem::create_directories(out_ / "logs");
+
+    std::vector<std::string> needed;
+    if (coupled) needed.push_back("fdcosim-coupler");
+    for (Role role : settings.participants) needed.push_back(solver_program(role));
+    for (const auto& name : needed)
+      if (!std::filesystem::exists(program_path(options_.bin_dir, name)))
+        throw std::runtime_error(name + " is not built (looked in " + options_.bin_dir.string() + ")");
+
+    begin_ = Clock::now();
+    if (coupled) {
+      start("coupler", {program_path(options_.bin_dir, "fdcosim-coupler").string(), "--case", case_arg_, "--out",
+                        out_.string()});
+      solvers_pending_ = settings.participants;
+    } else {
+      std::vector<std::string> argv = {program_path(options_.bin_dir, solver_program(settings.participants[0])).string(),
+                                       "--case", case_arg_, "--out", out_.string()};
+      if (plan_.stage) argv.insert(argv.end(), {"--stage", *plan_.stage});
+      argv.insert(argv.end(), plan_.solver_args.begin(), plan_.solver_args.end());
+      start(protocol::to_string(settings.participants[0]), argv);
+    }
+    say("fdcosim: " + std::string(plan_.stage ? "stage " + *plan_.stage : coupled ? "coupled run" : "solo run") +
+        " of " + settings.name + ", output in " + out_.string());
+    loop();
+    return summarise_outcome();
+  }
+
+  /// Where run() wrote its results, and the case's name (valid after run()).
+  const std::filesystem::path& output_dir() const { return out_; }
+  const std::string& case_name() const { return case_name_; }
+
+ private:
+  void start(const std::string& tag, const std::vector<std::string>& argv) {
+    auto w = std::make_unique<Watched>();
+    w->tag = tag;
+    w->log.open(out_ / "logs" / (tag + ".log"));
+    w->child = std::make_unique<ChildProcess>(std::filesystem::path(argv[0]).filename().string(), argv, group_);
+    if (group_ == 0) group_ = w->child->pid();
+    watched_.push_back(std::move(w));
+  }
+
+  void say(const std::string& line) {
+    if (live_ && progress_shown_) std::cout << "\r\033[K";
+    std::cout << line << std::endl;  // flushed: a log file or a pipe shows a long stage as it runs
+    progress_shown_ = false;
+    show_progress(false);
+  }
+
+  void show_progress(bool timed) {
+    if (!display_.has_progress()) return;
+    if (live_) {
+      std::cout << "\r\033[K" << display_.render() << std::flush;
+      progress_shown_ = true;
+    } else if (timed && std::chrono::duration<double>(Clock::now() - last_plain_progress_).count() > 10.0) {
+      last_plain_progress_ = Clock::now();
+      std::cout << display_.render() << std::endl;
+    }
+  }
+
+  void on_line(Watched& w, const std::string& line, bool is_error) {
+    w.log << line << std::endl;
+    if (auto progress = parse_progress_line(line)) {
+      display_.update(*progress);
+      show_progress(true);
+      return;
+    }
+    if (line.rfind("@listening ", 0) == 0 && w.tag == "coupler") {
+      endpoint_ = coupler::connect_endpoint(line.substr(11));
+      return;
+    }
+    // The lines that explain a failure: the process's own error lines (its
+    // last 3), or, if it printed none, its last 2 lines on stderr.
+    if (is_error) {
+      const bool error_line = line.find("error") != std::string::npos;
+      if (error_line && !w.has_error_lines) w.last_errors.clear();
+      if (error_line || !w.has_error_lines) {
+        w.last_errors.push_back(line);
+        if (w.last_errors.size() > (error_line ? 3u : 2u)) w.last_errors.pop_front();
+      }
+      w.has_error_lines = w.has_error_lines || error_line;
+    }
+    say("[" + w.tag + "] " + line);
+  }
+
+  void read_from(Watched& w, int fd, bool is_error) {
+    char buffer[65536];
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    std::string& partial = is_error ? w.err_partial : w.out_partial;
+    if (n <= 0) {
+      if (!partial.empty()) on_line(w, partial, is_error);
+      partial.clear();
+      is_error ? w.child->close_stderr() : w.child->close_stdout();
+      return;
+    }
+    partial.append(buffer, static_cast<std::size_t>(n));
+    for (std::size_t at; (at = partial.find('\n')) != std::string::npos;) {
+      const std::string line = partial.substr(0, at);
+      partial.erase(0, at + 1);
+      on_line(w, line, is_error);
+    }
+  }
+
+  void start_pending_solvers() {
+    if (solvers_pending_.empty() || endpoint_.empty()) return;
+    for (Role role : solvers_pending_) {
+      std::vector<std::string> argv = {program_path(options_.bin_dir, solver_program(role)).string(), "--case", case_arg_,
+                                       "--endpoint", endpoint_, "--out", out_.string()};
+      argv.insert(argv.end(), plan_.solver_args.begin(), plan_.solver_args.end());
+      start(protocol::to_string(role), argv);
+    }
+    solvers_pending_.clear();
+  }
+
+  void signal_all(int number) {
+    for (auto& w : watched_) w->child->signal(number);
+  }
+
+  void loop() {
+    std::optional<Clock::time_point> stopping_since;  // first failure or signal
+    bool sent_term = false, sent_kill = false;
+    while (true) {
+      std::vector<pollfd> fds;
+      std::vector<std::pair<Watched*, bool>> owners;
+      for (auto& w : watched_) {
+        if (w->child->stdout_fd() >= 0) {
+          fds.push_back({w->child->stdout_fd(), POLLIN, 0});
+          owners.emplace_back(w.get(), false);
+        }
+        if (w->child->stderr_fd() >= 0) {
+          fds.push_back({w->child->stderr_fd(), POLLIN, 0});
+          owners.emplace_back(w.get(), true);
+        }
+      }
+      ::poll(fds.data(), fds.size(), 100);
+      for (std::size_t i = 0; i < fds.size(); ++i)
+        if (fds[i].revents & (POLLIN | POLLHUP | POLLERR))
+          read_from(*owners[i].first, fds[i].fd, owners[i].second);
+      start_pending_solvers();
+
+      bool all_ended = true;
+      for (auto& w : watched_) {
+        const auto status = w->child->poll_exit();
+        if (!status) {
+          all_ended = false;
+          continue;
+        }
+        if (*status != 0 && !w->failed_at) {
+          w->failed_at = Clock::now();
+          failure_order_.push_back(w.get());
+          if (!stopping_since) stopping_since = Clock::now();
+        }
+      }
+      if (all_ended && solvers_pending_.empty()) break;
+      if (!solvers_pending_.empty() && !watched_.front()->child->running()) solvers_pending_.clear();
+      if (!solvers_pending_.empty() && std::chrono::duration<double>(Clock::now() - begin_).count() > endpoint_wait) {
+        say("fdcosim: the coupler did not report its endpoint within " + std::to_string(int(endpoint_wait)) + " s");
+        solvers_pending_.clear();
+        watched_.front()->child->signal(SIGTERM);
+        stopping_since = Clock::now();
+      }
+      if (options_.signal_received && options_.signal_received->load() && !interrupted_) {
+        interrupted_ = true;
+        say("fdcosim: signal received, stopping every process");
+        signal_all(SIGTERM);
+        sent_term = true;
+        stopping_since = Clock::now();
+      }
+      if (stopping_since) {
+        const double waited = std::chrono::duration<double>(Clock::now() - *stopping_since).count();
+        if (!sent_term && waited > grace_after_failure) {
+          signal_all(SIGTERM);
+          sent_term = true;
+          stopping_since = Clock::now();
+        } else if (sent_term && !sent_kill && waited > grace_after_sigterm) {
+          signal_all(SIGKILL);
+          sent_kill = true;
+        }
+      }
+    }
+    if (live_ && progress_shown_) std::cout << "\n";
+  }
+
+  int summarise_outcome() {
+    const double seconds = std::chrono::duration<double>(Clock::now() - begin_).count();
+    if (failure_order_.empty() && !interrupted_) {
+      std::cout << "fdcosim: run complete in " << seconds << " s; results in " << out_.string() << std::endl;
+      return 0;
+    }
+    std::cerr << "fdcosim: run " << (interrupted_ ? "interrupted" : "failed") << " after " << seconds << " s" << std::endl;
+    for (Watched* w : failure_order_) {
+      std::cerr << "  " << w->child->name() << ": " << w->child->describe_exit() << std::endl;
+      for (const auto& line : w->last_errors) std::cerr << "    " << line << std::endl;
+    }
+    std::cerr << "  logs: " << (out_ / "logs").string() << std::endl;
+    return interrupted_ ? 130 : 1;
+  }
+
+  const RunOptions& options_;
+  const ResolvedCase& resolved_;
+  RunPlan plan_;
+  std::filesystem::path out_;
+  std::string case_name_;
+  std::string case_arg_;
+  std::vector<std::unique_ptr<Watched>> watched_;
+  std::vector<Watched*> failure_order_;
+  std::vector<Role> solvers_pending_;
+  std::string endpoint_;
+  pid_t group_ = 0;
+  bool live_ = false;
+  bool progress_shown_ = false;
+  bool interrupted_ = false;
+  ProgressDisplay display_;
+  Clock::time_point begin_, last_plain_progress_;
+};
+
+}  // namespace
+
+RunOutcome supervise_run(const RunOptions& options, const ResolvedCase& resolved, const RunPlan& plan) {
+  Supervisor supervisor(options, resolved, plan);
+  RunOutcome outcome;
+  outcome.status = supervisor.run();
+  outcome.output_dir = supervisor.output_dir();
+  outcome.case_name = supervisor.case_name();
+  return outcome;
+}
+
+}  // namespace fdcosim::launcher
