@@ -29,6 +29,7 @@ using protocol::Role;
 /// (the coupler tells the solvers to stop), then SIGTERM, then SIGKILL.
 constexpr double grace_after_failure = 5.0;
 constexpr double grace_after_sigterm = 3.0;
+/// Seconds the coupler has to print "@listening EP" before the run is given up.
 constexpr double endpoint_wait = 20.0;
 
 /// One child with its line buffers, its log file and its last stderr lines.
@@ -42,6 +43,8 @@ struct Watched {
   std::optional<Clock::time_point> failed_at;
 };
 
+/// The processes of one RunPlan, from their start to the summary of how they
+/// ended (supervise_run).
 class Supervisor {
  public:
   Supervisor(const RunOptions& options, const ResolvedCase& resolved, RunPlan plan)
