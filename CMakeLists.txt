@@ -48,6 +48,7 @@ add_library(fdcosim_zmq INTERFACE IMPORTED)
 set_target_properties(fdcosim_zmq PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${ZMQ_INCLUDE_DIR}"
                                              INTERFACE_LINK_LIBRARIES "${ZMQ_LIBRARY}")
 find_package(cppzmq REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 if(FDCOSIM_OPENMP)
   find_package(OpenMP REQUIRED)

@@ -8,9 +8,9 @@ file(GLOB FDCOSIM_DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/
 add_library(fdcosim_dem ${FDCOSIM_DEM_SOURCES})
 target_include_directories(fdcosim_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fdcosim_dem PUBLIC Eigen3::Eigen PRIVATE fdcosim_hdf5)
-if(TARGET fdcosim_case)
-  target_link_libraries(fdcosim_dem PUBLIC fdcosim_case)
-endif()
+# The scenes read the case file (fdcosim_case) and the pull-out scene takes
+# part in a coupled run (fdcosim_participant); the engine uses neither.
+target_link_libraries(fdcosim_dem PUBLIC fdcosim_case PRIVATE fdcosim_participant nlohmann_json::nlohmann_json)
 # The contact kernel's block arithmetic (src/pair_lanes.hpp) vectorises only
 # when sqrt need not set errno and a floating-point operation under a
 # condition may be computed in every lane; neither changes a result.
@@ -28,11 +28,6 @@ list(FILTER FDCOSIM_DEM_APP_SOURCES EXCLUDE REGEX "/calibrate[^/]*\\.cpp$")
 if(FDCOSIM_DEM_APP_SOURCES)
   add_executable(fdcosim-dem ${FDCOSIM_DEM_APP_SOURCES})
   target_link_libraries(fdcosim-dem PRIVATE fdcosim_dem)
-  if(TARGET fdcosim_participant)
-    target_link_libraries(fdcosim-dem PRIVATE fdcosim_participant)
-  elseif(TARGET fdcosim_protocol)
-    target_link_libraries(fdcosim-dem PRIVATE fdcosim_protocol)
-  endif()
   target_compile_definitions(fdcosim-dem PRIVATE FDCOSIM_VERSION="${PROJECT_VERSION}")
 endif()
 

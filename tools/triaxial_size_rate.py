@@ -66,7 +66,8 @@ def run_one(args, size, rate, seed):
     command = ["nice", "-n", "10", args.fdcosim, "run", args.case, "--out", folder,
                "--set", "dem.threads=1"]
     for key, value in settings.items():
-        command += ["--set", f"dem.triaxial.{key}={value}"]
+        section = "packing" if key == "seed" else "triaxial"
+        command += ["--set", f"dem.{section}.{key}={value}"]
     start = time.time()
     with open(os.path.join(folder, "run.log"), "w") as log:
         result = subprocess.run(command, stdout=log, stderr=subprocess.STDOUT)

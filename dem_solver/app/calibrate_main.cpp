@@ -155,7 +155,7 @@ Options parse(int argc, char** argv) {
 
 int calibrate_case(const Options& o) {
   const auto file = fdcosim::casefile::CaseFile::load(o.case_path);
-  TriaxialSettings base = read_triaxial_settings(file.root().section("dem"));
+  TriaxialSettings base = read_triaxial_settings(file);
   if (o.final_axial_strain > 0.0) base.final_axial_strain = o.final_axial_strain;
 
   CalibrationSettings settings;

@@ -2,7 +2,7 @@
 // to the functions of modes.hpp.
 #include "case_modes.hpp"
 #include "modes.hpp"
-#include "stage_versions.hpp"
+#include "fdcosim/dem/scene.hpp"
 
 #include <exception>
 #include <iostream>
@@ -29,14 +29,23 @@ void print_help() {
                "  fdcosim-dem --check CASE\n"
                "      validates the [dem] section of a case (a folder with case.toml, or a .toml)\n"
                "  fdcosim-dem --case CASE [--out DIR]\n"
-               "      runs the case's DEM scene alone ([dem] scene = deposition, rigid_pipe,\n"
-               "      triaxial); results in DIR (default: [output] dir of the case)\n"
-               "  fdcosim-dem --case CASE --endpoint EP --out DIR\n"
-               "      takes part in a coupled run ([dem] scene = pullout) through the coupler at EP\n"
+               "      runs the case's DEM scene alone; results in DIR (default: [output] dir\n"
+               "      of the case)\n"
+               "  fdcosim-dem --case CASE --endpoint EP --out DIR [--stage-dir NAME=DIR ...]\n"
+               "      takes part in a coupled run through the coupler at EP\n"
+               "  fdcosim-dem --case CASE --stage NAME --out DIR\n"
+               "      makes stage NAME of a staged case (the launcher's stage pipeline)\n"
                "  fdcosim-dem --stage-version NAME\n"
-               "      prints the declared format version of stage NAME (packing), which the\n"
-               "      launcher's stage cache is keyed on\n"
-               "  fdcosim-dem --help | --version\n";
+               "      prints the declared format version of stage NAME, which the launcher's\n"
+               "      stage cache is keyed on\n"
+               "  fdcosim-dem --help | --version\n"
+               "\n"
+               "scenes ([dem] scene):\n";
+  for (const fdcosim::dem::Scene* scene : fdcosim::dem::scenes()) {
+    std::cout << "  " << scene->name() << ": " << scene->summary();
+    if (scene->runs_coupled()) std::cout << " (coupled)";
+    std::cout << "\n";
+  }
 }
 
 }  // namespace
@@ -54,9 +63,7 @@ int main(int argc, char** argv) {
     }
     if (args[0] == "--stage-version") {
       if (args.size() != 2) throw std::invalid_argument("--stage-version takes one stage NAME");
-      if (args[1] != "packing")
-        throw std::invalid_argument("fdcosim-dem makes the stage \"packing\" only, not \"" + args[1] + "\"");
-      std::cout << fdcosim::dem::app::packing_stage_version << "\n";
+      std::cout << fdcosim::dem::stage_version(args[1]) << "\n";
       return 0;
     }
     if (args[0] == "--bench") return fdcosim::dem::app::run_bench(args);

@@ -4,8 +4,8 @@
 #include "fdcosim/dem/particle_io.hpp"
 #include "fdcosim/dem/radial_profile.hpp"
 #include "fdcosim/dem/state_io.hpp"
-#include "fdcosim/dem/triaxial_case.hpp"
-#include "fdcosim/protocol/progress_line.hpp"
+#include "fdcosim/dem/scene.hpp"
+#include "fdcosim/dem/scene_keys.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -115,125 +115,6 @@ std::string describe(const StageReport& r) {
   return line.str();
 }
 
-// A flat JSON object of numbers and strings.
-class JsonObject {
- public:
-  void number(const std::string& key, double value) {
-    std::ostringstream s;
-    s << std::setprecision(10) << value;
-    items_.push_back("\"" + key + "\": " + (std::isfinite(value) ? s.str() : "null"));
-  }
-  void text(const std::string& key, const std::string& value) {
-    items_.push_back("\"" + key + "\": \"" + value + "\"");
-  }
-  void write(const std::filesystem::path& path) const {
-    std::ofstream out(path);
-    out << "{\n";
-    for (std::size_t k = 0; k < items_.size(); ++k) out << "  " << items_[k] << (k + 1 < items_.size() ? ",\n" : "\n");
-    out << "}\n";
-  }
-
- private:
-  std::vector<std::string> items_;
-};
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-void summarise_state(JsonObject& json, Simulation& simulation, BoxScene& box) {
-  json.number("particles", double(simulation.particles().size()));
-  json.number("porosity", box.porosity(simulation));
-  const Eigen::Matrix3d stress = contact_stress(simulation, box.container_volume());
-  json.number("mean_stress_pa", stress.trace() / 3.0);
-  json.number("vertical_stress_pa", stress(2, 2));
-  json.number("top_stress_pa", box.top_stress());
-  json.number("bottom_stress_pa", box.bottom_stress());
-  json.number("box_height_m", box.box().upper[2] - box.box().lower[2]);
-}
-
-int run_deposition(const SceneSettings& s, const std::filesystem::path& out) {
-  const auto start = std::chrono::steady_clock::now();
-  SceneModel model = generate_scene_packing(s, out, [](const std::string& line) { std::cout << line << std::endl; });
-  if (s.snapshots) SnapshotWriter(out / "snapshots").write(*model.simulation);
-  JsonObject json;
-  json.text("scene", "deposition");
-  summarise_state(json, *model.simulation, *model.box);
-  json.number("wall_time_s", seconds_since(start));
-  json.write(out / "summary.json");
-  std::cout << "deposition done: " << model.simulation->particles().size() << " particles, porosity "
-            << model.box->porosity(*model.simulation) << ", results in " << out.string() << std::endl;
-  return 0;
-}
-
-int run_rigid_pipe(const SceneSettings& s, const std::filesystem::path& out) {
-  const auto start = std::chrono::steady_clock::now();
-  if (!s.has_pipe) throw std::invalid_argument("the rigid_pipe scene needs [dem.pipe] enabled = true");
-  SceneModel model;
-  if (s.packing_file.empty()) {
-    model = generate_scene_packing(s, out, [](const std::string& line) { std::cout << line << std::endl; });
-  } else {
-    const Packing packing = read_packing(s.packing_file);
-    model = make_scene_model(s, packing, true, packing.box);
-    std::cout << "packing " << s.packing_file.string() << ": " << packing.size() << " particles; settling"
-              << std::endl;
-    settle(*model.simulation, s.generation.unbalanced_threshold, s.generation.min_settle_time,
-           s.generation.max_settle_time, s.generation.check_interval);
-  }
-  Simulation& simulation = *model.simulation;
-  apply_pull_guards(s, simulation);
-  TriangleSurface& pipe = *model.box->pipe();
-  pipe.set_vertical_freedom(std::nullopt);  // the pull prescribes its motion
-  const Vec3 axis = Vec3::UnitX();
-  pipe.set_vertices(pipe.positions(), std::vector<Vec3>(pipe.n_vertices(), s.pull_speed * axis));
-  pipe.set_advance_with_velocities(true);
-  SnapshotWriter snapshots(out / "snapshots");
-  if (s.snapshots) snapshots.write(simulation);
-
-  const double t0 = simulation.time();
-  const double duration = s.pull_displacement / s.pull_speed;
-  const auto n_steps = static_cast<std::int64_t>(std::ceil(duration / simulation.timestep()));
-  const auto record_every = std::max<std::int64_t>(1, std::int64_t(s.record_interval / simulation.timestep()));
-  TimeSeries series(out / "pull.csv", out / "pull.h5",
-                    {"time", "displacement", "pull_force", "normal_force_sum", "top_stress", "n_contacts",
-                     "tunnelled"});
-  double peak = 0.0, peak_displacement = 0.0;
-  for (std::int64_t n = 1; n <= n_steps; ++n) {
-    simulation.step();
-    if (n % record_every != 0 && n != n_steps) continue;
-    const double displacement = s.pull_speed * (simulation.time() - t0);
-    // The pull force is what holds the pipe against the soil's drag: minus
-    // the axial force the particles exert on it.
-    const double pull_force = -pipe.total_force().dot(axis);
-    double normal_sum = 0.0;
-    for (const SurfaceContact& c : pipe.contacts()) normal_sum += c.normal_force;
-    series.record({simulation.time() - t0, displacement, pull_force, normal_sum, model.box->top_stress(),
-                   double(pipe.n_contacts()), double(pipe.n_tunnelled())});
-    if (pull_force > peak) {
-      peak = pull_force;
-      peak_displacement = displacement;
-    }
-    std::cout << protocol::progress_line(n, n_steps, simulation.time() - t0, duration,
-                                         {{"pull_mm", 1e3 * displacement}, {"pull_force_n", pull_force}})
-              << std::endl;
-  }
-  series.close();
-  if (s.snapshots) snapshots.write(simulation);
-  JsonObject json;
-  json.text("scene", "rigid_pipe");
-  json.number("peak_pull_force_n", peak);
-  json.number("displacement_at_peak_m", peak_displacement);
-  json.number("pull_speed_m_per_s", s.pull_speed);
-  json.number("pipe_contacts", double(pipe.n_contacts()));
-  json.number("tunnelled", double(pipe.n_tunnelled()));
-  summarise_state(json, simulation, *model.box);
-  json.number("wall_time_s", seconds_since(start));
-  json.write(out / "summary.json");
-  std::cout << "rigid pipe done: peak pull force " << peak << " N at " << peak_displacement * 1e3
-            << " mm; results in " << out.string() << std::endl;
-  return 0;
-}
-
 }  // namespace
 
 std::vector<ParticleSizeDistribution::Row> pullout_sand_psd() {
@@ -263,14 +144,8 @@ CylinderRegion SceneSettings::pipe_region() const {
 SceneSettings read_scene_settings(const cf::CaseFile& file) {
   SceneSettings s;
   const cf::Section dem = file.root().section("dem");
-  s.scene = dem.text("scene", "deposition", {"deposition", "rigid_pipe", "pullout"}, "the DEM scene");
-  s.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024, "OpenMP threads (0: the OpenMP default)"));
-  s.local_damping = dem.number("local_damping", s.local_damping, cf::between(0.0, 0.99),
-                               "YADE's local non-viscous damping (0.2)");
-  s.timestep_safety = dem.number("timestep_safety", s.timestep_safety, cf::between(1e-3, 2.0),
-                                 "fraction of the smaller of the p-wave step r / sqrt(E / rho) and the contact "
-                                 "step sqrt(m / (2 E r)) (default 0.5; above 1 only to find where it breaks, "
-                                 "cases/hard)");
+  s.scene = dem.text("scene", "deposition", scene_names(), "the DEM scene");
+  read_step_settings(dem, s.threads, s.local_damping, s.timestep_safety);
   if (const auto soil = dem.optional_section("soil")) {
     const bool has_psd = soil->has("psd");
     std::vector<ParticleSizeDistribution::Row> psd;
@@ -619,17 +494,6 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
   write_packing_csv(result, out / "packing.csv");
   save_state(*model.simulation, out / "state.h5");
   return model;
-}
-
-int run_scene_case(const cf::CaseFile& file, const std::filesystem::path& out) {
-  const std::string scene = file.root().section("dem").text(
-      "scene", "deposition", {"deposition", "rigid_pipe", "pullout", "triaxial"}, "the DEM scene");
-  if (scene == "triaxial") return run_triaxial_case(file, out);
-  const SceneSettings settings = read_scene_settings(file);
-  std::filesystem::create_directories(out);
-  if (settings.scene == "deposition") return run_deposition(settings, out);
-  if (settings.scene == "rigid_pipe") return run_rigid_pipe(settings, out);
-  throw std::invalid_argument("scene '" + settings.scene + "' runs coupled: give --endpoint (fdcosim run)");
 }
 
 }  // namespace fdcosim::dem

@@ -1,7 +1,13 @@
 #include "fdcosim/dem/triaxial_case.hpp"
 
+#include "scene_list.hpp"
+
+#include "fdcosim/dem/particle_io.hpp"
+#include "fdcosim/dem/scene_keys.hpp"
 #include "fdcosim/dem/triaxial_output.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -9,48 +15,12 @@ namespace fdcosim::dem {
 
 namespace cf = casefile;
 
-SoilMicroParameters read_soil_section(const cf::Section& soil,
-                                      std::vector<ParticleSizeDistribution::Row>& psd) {
-  SoilMicroParameters m;
-  m.density = soil.number("density", m.density, cf::positive(), "particle density, kg/m^3 (Table 1: Gs 2.72)");
-  m.particle_modulus = soil.number("particle_modulus", m.particle_modulus, cf::positive(),
-                                   "particle modulus E of eq. 4, Pa (Table 2: 150 MPa)");
-  m.stiffness_ratio = soil.number("stiffness_ratio", m.stiffness_ratio, cf::positive(),
-                                  "K_T / K_N, alpha (Table 2: 0.7)");
-  m.friction_angle_deg = soil.number("friction_angle", m.friction_angle_deg, cf::between(0.0, 89.0),
-                                     "micro friction angle of eq. 5, degrees (Table 2: 45)");
-  m.rolling_coefficient = soil.number("rolling_coefficient", m.rolling_coefficient, cf::non_negative(),
-                                      "rolling resistance coefficient beta_r of eq. 8 (Table 2: 0.15; 0: none)");
-  m.rolling_limit = soil.number("rolling_limit", m.rolling_limit, cf::non_negative(),
-                                "eta_r of eq. 7, limit of the rolling moment (Table 2: 1)");
-  psd = read_psd(soil, fraser_river_sand_scaled_psd(), "sieve curve, rows [diameter m, percent passing] (Figure 2, scaled)");
-  soil.finish();
-  return m;
-}
-
-std::vector<ParticleSizeDistribution::Row> read_psd(const cf::Section& section,
-                                                    const std::vector<ParticleSizeDistribution::Row>& fallback,
-                                                    const char* doc) {
-  std::vector<std::vector<double>> default_rows;
-  for (const auto& row : fallback) default_rows.push_back({row.diameter, row.percent_passing});
-  const auto rows = section.table("psd", default_rows, 2, doc);
-  std::vector<ParticleSizeDistribution::Row> psd;
-  for (const auto& row : rows) psd.push_back({row[0], row[1]});
-  try {
-    ParticleSizeDistribution check(psd);
-  } catch (const std::invalid_argument& error) {
-    section.fail("psd", error.what());
-  }
-  return psd;
-}
-
 namespace {
 
 void read_test(const cf::Section& t, TriaxialSettings& s) {
   s.n_particles = t.integer("particles", s.n_particles, 50, 10000000,
                             "about how many particles the sample has (sets its size)");
   s.aspect_ratio = t.number("aspect_ratio", s.aspect_ratio, cf::between(0.25, 4.0), "height / width of the cell");
-  s.porosity = t.number("porosity", s.porosity, cf::between(0.2, 0.7), "target porosity (Table 1: 0.41)");
   s.porosity_wall_margin = t.number("porosity_wall_margin", s.porosity_wall_margin, cf::non_negative(),
                                     "the target porosity is that of the cell less this margin along every "
                                     "wall, in d50 (0: the whole cell)");
@@ -66,8 +36,6 @@ void read_test(const cf::Section& t, TriaxialSettings& s) {
                                      "radii of the initial cloud / final radii");
   s.expansion_steps = t.integer("expansion_steps", s.expansion_steps, 10, 100000000,
                                 "steps over which the radii grow to full size");
-  s.porosity_tolerance = t.number("porosity_tolerance", s.porosity_tolerance, cf::positive(),
-                                  "compaction stops once the porosity is within this of the target");
   s.friction_reduction = t.number("friction_reduction", s.friction_reduction, cf::between(0.05, 0.99),
                                   "factor on the micro friction per compaction round");
   s.compaction_friction_deg =
@@ -82,10 +50,6 @@ void read_test(const cf::Section& t, TriaxialSettings& s) {
                                        "consolidated: every wall stress within this relative error");
   s.max_consolidation_steps = t.integer("max_consolidation_steps", s.max_consolidation_steps, 1000, 1000000000,
                                         "step budget of each compaction round and of the consolidation");
-  s.local_damping = t.number("local_damping", s.local_damping, cf::between(0.0, 0.99),
-                             "YADE's local non-viscous damping");
-  s.timestep_safety = t.number("timestep_safety", s.timestep_safety, cf::between(1e-3, 1.0),
-                               "fraction of the stable timestep used");
   s.servo_gain = t.number("servo_gain", s.servo_gain, cf::between(1e-4, 1.0),
                           "fraction of the Newton step of the servo law per step");
   s.servo_integral_time = t.number("servo_integral_time", s.servo_integral_time, cf::non_negative(),
@@ -102,29 +66,114 @@ void read_test(const cf::Section& t, TriaxialSettings& s) {
   s.rest_after_shear = t.boolean("rest_after_shear", s.rest_after_shear,
                                  "after the compression, hold the platens until the sample is at rest "
                                  "(the static check of the wall stresses against the contacts)");
-  s.seed = static_cast<std::uint64_t>(t.integer("seed", 1, 0, 1000000000, "random seed of the sample"));
+  refuse_moved_keys(t, {"local_damping", "timestep_safety"}, "[dem]");
+  refuse_moved_keys(t, {"porosity", "porosity_tolerance", "seed", "file"}, "[dem.packing]");
   t.finish();
+}
+
+// [dem.packing]: the sample's porosity and seed (with their tolerance), or a
+// packing to start from, under the same keys as the box scenes'.
+void read_packing_section(const cf::CaseFile& file, const cf::Section& p, TriaxialSettings& s) {
+  const std::string packing_file = p.text(
+      "file", "", {},
+      "sample to start from (CSV x,y,z,r, with a '# box' line for the cell, or HDF5 from a deposition); "
+      "empty: prepare one");
+  if (!packing_file.empty()) s.packing_file = file.resolve(packing_file);
+  s.porosity = p.number("porosity", s.porosity, cf::between(0.2, 0.7), "target porosity (Table 1: 0.41)");
+  s.porosity_tolerance = p.number("porosity_tolerance", s.porosity_tolerance, cf::positive(),
+                                  "compaction stops once the porosity is within this of the target");
+  s.seed = static_cast<std::uint64_t>(p.integer("seed", 1, 0, 1000000000, "random seed of the sample"));
+  if (!s.packing_file.empty()) {
+    // an imported sample is taken as it is: nothing is prepared
+    p.refuse_unless("porosity", false, p.path() + ".file (the sample's own porosity)");
+    p.refuse_unless("seed", false, p.path() + ".file");
+  }
+  p.finish();
 }
 
 }  // namespace
 
-TriaxialSettings read_triaxial_settings(const cf::Section& dem) {
+TriaxialSettings read_triaxial_settings(const cf::CaseFile& file) {
+  const cf::Section dem = file.root().section("dem");
   TriaxialSettings s;
-  dem.text("scene", "triaxial", {"triaxial"}, "the DEM scene");
-  s.threads = static_cast<int>(dem.integer("threads", 0, 0, 1024, "OpenMP threads (0: the OpenMP default)"));
+  const std::string scene = dem.text("scene", "triaxial", scene_names(), "the DEM scene");
+  if (scene != "triaxial") dem.fail("scene", "a triaxial test reads a case of scene \"triaxial\"");
+  read_step_settings(dem, s.threads, s.local_damping, s.timestep_safety);
   if (const auto soil = dem.optional_section("soil")) {
     s.soil = read_soil_section(*soil, s.psd);
   }
+  if (const auto packing = dem.optional_section("packing")) read_packing_section(file, *packing, s);
   if (const auto test = dem.optional_section("triaxial")) read_test(*test, s);
   dem.finish();
   return s;
 }
 
+namespace {
+
+// The median diameter by mass of a packing's grains (the d50 of a sieve curve).
+double mass_median_diameter(const Packing& packing) {
+  std::vector<double> radii = packing.radii;
+  std::sort(radii.begin(), radii.end());
+  double total = 0.0;
+  for (const double r : radii) total += r * r * r;
+  double passing = 0.0;
+  for (const double r : radii) {
+    passing += r * r * r;
+    if (passing >= 0.5 * total) return 2.0 * r;
+  }
+  return radii.empty() ? 0.0 : 2.0 * radii.back();
+}
+
+// An imported sample as the triaxial's stages 4-5 take it: its cell is the
+// packing's box, or the grains' bounding box when the file gives none.
+PreparedTriaxialSample imported_sample(const std::filesystem::path& file) {
+  PreparedTriaxialSample sample;
+  sample.packing = read_packing(file);
+  if (sample.packing.size() == 0) throw std::invalid_argument("[dem.packing] file " + file.string() + " holds no grains");
+  if (!sample.packing.box) {
+    Box box{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+    for (std::size_t i = 0; i < sample.packing.size(); ++i)
+      for (int axis = 0; axis < 3; ++axis) {
+        box.lower[axis] = std::min(box.lower[axis], sample.packing.positions[i][axis] - sample.packing.radii[i]);
+        box.upper[axis] = std::max(box.upper[axis], sample.packing.positions[i][axis] + sample.packing.radii[i]);
+      }
+    sample.packing.box = box;
+  }
+  sample.d50 = mass_median_diameter(sample.packing);
+  return sample;  // particle_modulus 0: built at the case's own
+}
+
+class TriaxialScene final : public Scene {
+ public:
+  std::string name() const override { return "triaxial"; }
+  std::string summary() const override {
+    return "the drained triaxial test of the soil (paper 3.2), alone: triaxial.h5, summary.json";
+  }
+  void check(const cf::CaseFile& file) const override { read_triaxial_settings(file); }
+  int run_alone(const cf::CaseFile& file, const std::filesystem::path& out) const override {
+    return run_triaxial_case(file, out);
+  }
+};
+
+}  // namespace
+
+const Scene& scene_list::triaxial() {
+  static const TriaxialScene scene;
+  return scene;
+}
+
 int run_triaxial_case(const cf::CaseFile& file, const std::filesystem::path& out_dir) {
-  const TriaxialSettings settings = read_triaxial_settings(file.root().section("dem"));
-  const TriaxialResult result = run_triaxial(settings, [](const std::string& line) {
-    std::cout << line << std::endl;
-  });
+  const TriaxialSettings settings = read_triaxial_settings(file);
+  const TriaxialLog log = [](const std::string& line) { std::cout << line << std::endl; };
+  TriaxialResult result;
+  if (settings.packing_file.empty()) {
+    result = run_triaxial(settings, log);
+  } else {
+    const PreparedTriaxialSample sample = imported_sample(settings.packing_file);
+    std::cout << "triaxial: the sample of " << settings.packing_file.string() << ", " << sample.packing.size()
+              << " grains, d50 " << 1e3 * sample.d50 << " mm, taken as it is: consolidation and shear" << std::endl;
+    result = run_triaxial_on(sample, settings, log);
+  }
   write_triaxial_results(result, settings, out_dir);
   const MacroProperties& p = result.properties;
   std::printf(

@@ -188,7 +188,7 @@ compaction_rolling = false
 servo_follow_boundary = false
 rest_after_shear = false
 )", "case.toml");
-  const TriaxialSettings s = read_triaxial_settings(file.root().section("dem"));
+  const TriaxialSettings s = read_triaxial_settings(file);
   EXPECT_EQ(s.soil.particle_modulus, 3e8);
   EXPECT_EQ(s.soil.friction_angle_deg, 30.0);
   EXPECT_EQ(s.soil.rolling_coefficient, 0.15);  // Table 2 default
@@ -200,10 +200,10 @@ rest_after_shear = false
   EXPECT_FALSE(s.rest_after_shear);
   const auto misspelt = casefile::CaseFile::parse("[dem]\nscene = \"triaxial\"\n[dem.triaxial]\nconfinig_stress = 1.0\n",
                                                   "case.toml");
-  EXPECT_THROW(read_triaxial_settings(misspelt.root().section("dem")), casefile::CaseError);
+  EXPECT_THROW(read_triaxial_settings(misspelt), casefile::CaseError);
   const auto negative = casefile::CaseFile::parse("[dem]\nscene = \"triaxial\"\n[dem.soil]\nparticle_modulus = -1\n",
                                                   "case.toml");
-  EXPECT_THROW(read_triaxial_settings(negative.root().section("dem")), casefile::CaseError);
+  EXPECT_THROW(read_triaxial_settings(negative), casefile::CaseError);
 }
 
 }  // namespace

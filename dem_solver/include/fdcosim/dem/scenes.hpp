@@ -150,8 +150,4 @@ void apply_pull_guards(const SceneSettings& settings, Simulation& simulation);
 SceneModel generate_scene_packing(const SceneSettings& settings, const std::filesystem::path& out_dir,
                                   const std::function<void(const std::string&)>& log);
 
-/// Runs a standalone scene (deposition, rigid_pipe, or the triaxial) of a
-/// case into out_dir; returns the exit code.
-int run_scene_case(const casefile::CaseFile& file, const std::filesystem::path& out_dir);
-
 }  // namespace fdcosim::dem

@@ -25,6 +25,8 @@
 //      the confining stress by the servo, to the final axial strain.
 #pragma once
 
+#include <filesystem>
+
 #include "fdcosim/dem/particle_io.hpp"
 #include "fdcosim/dem/particle_size_distribution.hpp"
 #include "fdcosim/dem/triaxial_properties.hpp"
@@ -113,6 +115,9 @@ struct TriaxialSettings {
   bool rest_after_shear = true;
   int threads = 0;
   std::uint64_t seed = 1;
+  /// [dem.packing] file: a sample to consolidate and shear as it is (the
+  /// case runner, triaxial_case.cpp); empty: prepare one (stages 1-3).
+  std::filesystem::path packing_file;
 };
 
 /// One sampled instant of a stage.
