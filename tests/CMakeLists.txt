@@ -7,7 +7,7 @@ function(fdcosim_python_test name label timeout script)
 endfunction()
 
 # Each test folder registers its own GoogleTest executables with ctest.
-foreach(dir case protocol coupler launcher dem fe end_to_end study calibrate)
+foreach(dir case protocol coupler launcher dem fe end_to_end study calibrate docs)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
