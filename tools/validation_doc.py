@@ -54,7 +54,7 @@ COLUMNS = PROVENANCE + NUMBERS + ["note"]
 # What commit_source and date_source may say, and what render prints for each.
 COMMIT_SOURCES = {
     "summary": "summary.json",
-    "head": "the checkout's HEAD when recorded",
+    "head": "the checkout's HEAD when recorded (-dirty: with uncommitted changes)",
     "text": "as the measurement's text gave it",
     "unknown": "unknown",
 }
@@ -110,7 +110,9 @@ def head_commit():
                              capture_output=True, text=True)
     except (OSError, subprocess.CalledProcessError) as err:
         raise ValidationDocError("summary.json has no commit and git rev-parse HEAD failed in %s: %s" % (REPO, err))
-    return out.stdout.strip()
+    # Tracked files changed since HEAD: the run's code may not be HEAD's.
+    dirty = subprocess.run(["git", "-C", REPO, "diff", "--quiet", "HEAD", "--"], capture_output=True).returncode != 0
+    return out.stdout.strip() + ("-dirty" if dirty else "")
 
 
 def record_row(results, variant="", note="", commit_of_head=head_commit):

@@ -65,7 +65,7 @@ class RenderOnAFixture(unittest.TestCase):
         self.assertEqual(self.lines[start + 4], "")
         self.assertEqual(self.lines[start + 5],
                          "Unmarked commits and dates are those summary.json recorded; commit ʰ: the checkout's HEAD "
-                         "when recorded; commit ᵗ: as the measurement's text gave it; date ᶜ: the commit's date; "
+                         "when recorded (-dirty: with uncommitted changes); commit ᵗ: as the measurement's text gave it; date ᶜ: the commit's date; "
                          "date ᵐ: summary.json's last change.")
 
     def test_history_has_every_row_by_case_in_recorded_order(self):
