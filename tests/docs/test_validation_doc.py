@@ -59,22 +59,25 @@ class RenderOnAFixture(unittest.TestCase):
     def test_latest_is_the_last_run_of_each_case_as_committed(self):
         start = self.lines.index(HEADER)
         self.assertEqual(self.lines[start + 2:start + 4], [
-            "| `quick` | 7.31 | 14.9 | 4 087 | 1.82 | 9.5 / 7.3 / 7.8 | 1 h 02 min | 3333333ʰ | 2026-12-04ᵐ | a \\| b |",
+            "| `quick` | 7.31 | 14.9 | 4 087 | 1.82 | 9.5 / 7.3 / 7.8 | 1 h 02 min | 3333333ʰ | 2026-12-04ᵐ "
+            "| a \\| b |",
             "| `full` | 6.68 | 15.0 | 3 722 | 1.80 |  | 16 min 00 s | 1111111ᵗ | 2026-12-02ᶜ |  |",
         ])
         self.assertEqual(self.lines[start + 4], "")
         self.assertEqual(self.lines[start + 5],
                          "Unmarked commits and dates are those summary.json recorded; commit ʰ: the checkout's HEAD "
-                         "when recorded (-dirty: with uncommitted changes); commit ᵗ: as the measurement's text gave it; date ᶜ: the commit's date; "
-                         "date ᵐ: summary.json's last change.")
+                         "when recorded (-dirty: with uncommitted changes); commit ᵗ: as the measurement's text "
+                         "gave it; date ᶜ: the commit's date; date ᵐ: summary.json's last change.")
 
     def test_history_has_every_row_by_case_in_recorded_order(self):
         start = self.lines.index("### `quick`")
         rows = [l for l in self.lines[start:self.lines.index("### `full`")] if l.startswith("| ") and "---" not in l]
         self.assertEqual(rows[1:], [
-            "| as committed | 16.46 |  | 9 184 | 5.60 | 8.8 / 6.9 / 8.1 |  | unknown | 2026-12-01ᵈ | interface 40° then |",
+            "| as committed | 16.46 |  | 9 184 | 5.60 | 8.8 / 6.9 / 8.1 |  | unknown | 2026-12-01ᵈ "
+            "| interface 40° then |",
             "| `--set dem.packing.seed=2` | 8.04 | 14.8 | 4 480 | 2.07 |  | 1 min 36 s | 2222222 | 2026-12-03 |  |",
-            "| as committed | 7.31 | 14.9 | 4 087 | 1.82 | 9.5 / 7.3 / 7.8 | 1 h 02 min | 3333333ʰ | 2026-12-04ᵐ | a \\| b |",
+            "| as committed | 7.31 | 14.9 | 4 087 | 1.82 | 9.5 / 7.3 / 7.8 | 1 h 02 min | 3333333ʰ | 2026-12-04ᵐ "
+            "| a \\| b |",
         ])
         self.assertIn("date ᵈ: the date the number was first written down (the run was earlier)", self.lines[-1])
 
