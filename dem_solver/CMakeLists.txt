@@ -2,20 +2,25 @@
 # contact law, neighbour search, walls and surfaces, integrator, packings,
 # output) and a thin main (fdcosim-dem). It never depends on deal.II.
 #
-# Every src/*.cpp belongs to the library; app/*.cpp make the executable.
+# The folders are the design (README.md): src/engine (grains, contacts,
+# neighbour search, integrator, walls, surfaces), src/io (HDF5, packings,
+# states, snapshots) and src/scenes (what a case runs), each depending only
+# on those before it; every src/*/*.cpp belongs to the library, and app/*.cpp
+# make the executable.
 
-file(GLOB FDCOSIM_DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB FDCOSIM_DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/engine/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/scenes/*.cpp)
 add_library(fdcosim_dem ${FDCOSIM_DEM_SOURCES})
 target_include_directories(fdcosim_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fdcosim_dem PUBLIC Eigen3::Eigen PRIVATE fdcosim_hdf5)
 # The scenes read the case file (fdcosim_case) and the pull-out scene takes
 # part in a coupled run (fdcosim_participant); the engine uses neither.
 target_link_libraries(fdcosim_dem PUBLIC fdcosim_case PRIVATE fdcosim_participant nlohmann_json::nlohmann_json)
-# The contact kernel's block arithmetic (src/pair_lanes.hpp) vectorises only
+# The contact kernel's block arithmetic (src/engine/pair_lanes.hpp) vectorises only
 # when sqrt need not set errno and a floating-point operation under a
 # condition may be computed in every lane; neither changes a result.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(src/simulation.cpp PROPERTIES COMPILE_OPTIONS
+  set_source_files_properties(src/engine/simulation.cpp PROPERTIES COMPILE_OPTIONS
                               "-fno-math-errno;-fno-trapping-math")
 endif()
 if(FDCOSIM_OPENMP)

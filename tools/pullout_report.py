@@ -212,7 +212,7 @@ ZOOM_LENGTH_M = 1.0
 
 
 def load_snapshots(results):
-    """The DEM particle snapshots (dem_solver/include/fdcosim/dem/output.hpp),
+    """The DEM particle snapshots (dem_solver/include/fdcosim/dem/io/output.hpp),
     in the order written, or [] when the run wrote none ([dem.output]
     snapshots = false). Older runs lack /particles/displacement and
     /contacts/slots: the displacement is then taken from the first snapshot
@@ -791,7 +791,7 @@ def write_report(results, case_name, wall_time, compare=()):
                                          "quasi-static" if inertial["value"] < 1e-3 else "the dense inertial regime"
                                          if inertial["value"] < 0.1 else "a rapid flow")]
     if overlap is not None:
-        # the DEM's own warning level ([dem.pull] overlap_warning, scenes.hpp's default)
+        # the DEM's own warning level ([dem.pull] overlap_warning, box_scenes.hpp's default)
         warning = case_of(results).get("dem", {}).get("pull", {}).get("overlap_warning", 0.05)
         lines += ["", "Largest grain overlap in the run: %.2g of the smaller radius%s." % (
             overlap, "" if not warning or overlap <= warning else

@@ -4,7 +4,7 @@ The Love-Weber average over a volume V: sigma_ij = (1 / V) sum_c f_i l_j over
 the grain-grain contacts c whose branch centre lies in V, with f = F_N n + F_T
 the force on the second grain and l = n (r1 + r2 - overlap) the branch vector
 from the first to the second (the same sum as contact_stress in
-dem_solver/src/packing_generator.cpp); compression positive; V is the slab of
+dem_solver/src/scenes/packing_generator.cpp); compression positive; V is the slab of
 soil (the box less the pipe). Contacts with the walls and the pipe are not in
 the snapshot's list, so the slab stress misses their part: about one grain
 radius of each wall's branch, a fraction r / H of the vertical stress at the

@@ -4,7 +4,7 @@ its contacts, per axis, from triaxial.h5 and summary.json (fdcosim-dem
 --case cases/triaxial_frs --out DIR).
 
 The contact stress is the wall stress plus the moment of the particles'
-unbalanced forces, exactly (dem_solver/include/fdcosim/dem/triaxial_cell.hpp),
+unbalanced forces, exactly (dem_solver/include/fdcosim/dem/scenes/triaxial_cell.hpp),
 so the two differ only where the sample is not in equilibrium. Printed per
 axis x, y (lateral) and z (axial), over the compression after its first
 0.1 % of axial strain:

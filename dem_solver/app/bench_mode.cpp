@@ -3,9 +3,9 @@
 // and the physics figures compared with YADE by bench/dem/.
 #include "modes.hpp"
 
-#include <fdcosim/dem/anchor_scene.hpp>
-#include <fdcosim/dem/particle_io.hpp>
-#include <fdcosim/dem/planar_wall.hpp>
+#include <fdcosim/dem/scenes/anchor_scene.hpp>
+#include <fdcosim/dem/io/particle_io.hpp>
+#include <fdcosim/dem/engine/planar_wall.hpp>
 
 #include <chrono>
 #include <cstdio>

@@ -5,9 +5,9 @@
 // Sample run (paper Table 2 -> Table 1):
 //   fdcosim-calibrate cases/triaxial_frs --targets friction_angle=45,youngs_modulus=40e6
 //     --params particle_modulus,friction_angle --out results/calibration
-#include "fdcosim/dem/triaxial_calibration.hpp"
-#include "fdcosim/dem/triaxial_case.hpp"
-#include "fdcosim/dem/triaxial_output.hpp"
+#include "fdcosim/dem/scenes/triaxial_calibration.hpp"
+#include "fdcosim/dem/scenes/triaxial_case.hpp"
+#include "fdcosim/dem/scenes/triaxial_output.hpp"
 
 #include <cstdio>
 #include <cstdlib>

@@ -4,7 +4,7 @@
 #include "case_modes.hpp"
 
 #include "fdcosim/case/case_reader.hpp"
-#include "fdcosim/dem/scene.hpp"
+#include "fdcosim/dem/scenes/scene.hpp"
 
 #include <iostream>
 #include <map>

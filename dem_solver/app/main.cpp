@@ -2,7 +2,7 @@
 // to the functions of modes.hpp.
 #include "case_modes.hpp"
 #include "modes.hpp"
-#include "fdcosim/dem/scene.hpp"
+#include "fdcosim/dem/scenes/scene.hpp"
 
 #include <exception>
 #include <iostream>

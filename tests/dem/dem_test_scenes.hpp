@@ -1,12 +1,12 @@
 // Small scenes shared by the DEM core tests.
 #pragma once
 
-#include <fdcosim/dem/boundary.hpp>
-#include <fdcosim/dem/material.hpp>
-#include <fdcosim/dem/particles.hpp>
-#include <fdcosim/dem/planar_wall.hpp>
-#include <fdcosim/dem/scenes.hpp>
-#include <fdcosim/dem/simulation.hpp>
+#include <fdcosim/dem/engine/boundary.hpp>
+#include <fdcosim/dem/engine/material.hpp>
+#include <fdcosim/dem/engine/particles.hpp>
+#include <fdcosim/dem/engine/planar_wall.hpp>
+#include <fdcosim/dem/scenes/box_scenes.hpp>
+#include <fdcosim/dem/engine/simulation.hpp>
 
 #include <unistd.h>
 

@@ -2,7 +2,7 @@
 // wall, checked against closed-form results.
 #include "dem_test_scenes.hpp"
 
-#include <fdcosim/dem/contact_law.hpp>
+#include <fdcosim/dem/engine/contact_law.hpp>
 
 #include <gtest/gtest.h>
 

@@ -11,10 +11,10 @@
 //   while a rigid plate rests on the taller stack alone and puts all of the
 //   surcharge on it. The bottom carries weight + surcharge in both (1 %: the
 //   stacks are at rest; the residual is the damped vibration).
-#include "fdcosim/dem/box_scene.hpp"
-#include "fdcosim/dem/servo_wall.hpp"
-#include "fdcosim/dem/simulation.hpp"
-#include "fdcosim/dem/wall_membrane.hpp"
+#include "fdcosim/dem/scenes/box_scene.hpp"
+#include "fdcosim/dem/engine/servo_wall.hpp"
+#include "fdcosim/dem/engine/simulation.hpp"
+#include "fdcosim/dem/engine/wall_membrane.hpp"
 #include "dem_test_scenes.hpp"
 
 #include <gtest/gtest.h>

@@ -4,8 +4,8 @@
 // points at datasets that exist, and a time series keeps every row in its
 // CSV as it goes and in HDF5 at close.
 #include "dem_test_scenes.hpp"
-#include "fdcosim/dem/hdf5_file.hpp"
-#include "fdcosim/dem/output.hpp"
+#include "fdcosim/dem/io/hdf5_file.hpp"
+#include "fdcosim/dem/io/output.hpp"
 
 #include <gtest/gtest.h>
 

@@ -13,9 +13,9 @@
 // - the schedule: first step, pull start, each listed leading-end
 //   displacement once, and the leading end is the mean of the largest-x ring.
 #include "dem_test_scenes.hpp"
-#include "fdcosim/dem/hdf5_file.hpp"
-#include "fdcosim/dem/output.hpp"
-#include "fdcosim/dem/snapshot_schedule.hpp"
+#include "fdcosim/dem/io/hdf5_file.hpp"
+#include "fdcosim/dem/io/output.hpp"
+#include "fdcosim/dem/scenes/snapshot_schedule.hpp"
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // checked: numbers survive a write/read cycle exactly (17 significant digits in
 // text, binary in HDF5), the box comment is understood, and bad input is
 // refused with the file and line named.
-#include "fdcosim/dem/particle_io.hpp"
+#include "fdcosim/dem/io/particle_io.hpp"
 
 #include <gtest/gtest.h>
 
@@ -127,7 +127,7 @@ TEST(IoPacking, Hdf5RoundTripIsExact) {
 }
 
 // A packing left under a flexible top wall keeps the wall's node offsets, so
-// that the next stage starts with the wall on the grains (scenes.cpp).
+// that the next stage starts with the wall on the grains (box_scenes.cpp).
 TEST(IoPacking, Hdf5KeepsTheTopMembraneOffsets) {
   const auto path = temp_file("membrane.h5");
   Packing original = sample_packing();

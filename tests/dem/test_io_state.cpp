@@ -6,9 +6,9 @@
 // wall a flexible membrane (wall_membrane.hpp), whose nodes are state too. Tolerance: none
 // (exact equality of every coordinate and velocity). Also: repeated runs are
 // identical, and a state does not load into a scene with other boundaries.
-#include "fdcosim/dem/box_scene.hpp"
-#include "fdcosim/dem/packing.hpp"
-#include "fdcosim/dem/state_io.hpp"
+#include "fdcosim/dem/scenes/box_scene.hpp"
+#include "fdcosim/dem/scenes/packing.hpp"
+#include "fdcosim/dem/io/state_io.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,9 +5,9 @@
 // list must hold exactly the pairs closer than r_i + r_j + skin, each once
 // (i < j); the brute force tests all N (N − 1) / 2 pairs. Exact: the same
 // distance test on the same numbers, so the lists must be equal.
-#include <fdcosim/dem/material.hpp>
-#include <fdcosim/dem/neighbour_search.hpp>
-#include <fdcosim/dem/particles.hpp>
+#include <fdcosim/dem/engine/material.hpp>
+#include <fdcosim/dem/engine/neighbour_search.hpp>
+#include <fdcosim/dem/engine/particles.hpp>
 
 #include <gtest/gtest.h>
 

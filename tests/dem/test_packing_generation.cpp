@@ -14,9 +14,9 @@
 //   mid-depth vertical stress, for K0 ≈ 0.3–1);
 // - the bed is in equilibrium (unbalanced force ratio below the threshold);
 // - the friction is lowered only after a round at rest (second test).
-#include "fdcosim/dem/box_scene.hpp"
-#include "fdcosim/dem/packing.hpp"
-#include "fdcosim/dem/packing_generator.hpp"
+#include "fdcosim/dem/scenes/box_scene.hpp"
+#include "fdcosim/dem/scenes/packing.hpp"
+#include "fdcosim/dem/scenes/packing_generator.hpp"
 
 #include <gtest/gtest.h>
 

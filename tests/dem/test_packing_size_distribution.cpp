@@ -2,7 +2,7 @@
 // The physics checked: the sample's mass-passing curve reproduces the table
 // (what a sieve analysis of the generated packing would show) and its solid
 // volume is the one asked for, which fixes the porosity of the packing.
-#include "fdcosim/dem/particle_size_distribution.hpp"
+#include "fdcosim/dem/engine/particle_size_distribution.hpp"
 
 #include <gtest/gtest.h>
 

@@ -19,8 +19,8 @@
 //   its neighbours' mean within 25 % (a gap would carry none, a locked-in
 //   dense layer about twice as much);
 // - the keys that make no sense are refused, naming the key and the limit.
-#include "fdcosim/dem/radial_profile.hpp"
-#include "fdcosim/dem/scenes.hpp"
+#include "fdcosim/dem/engine/radial_profile.hpp"
+#include "fdcosim/dem/scenes/box_scenes.hpp"
 #include "dem_test_scenes.hpp"
 
 #include <gtest/gtest.h>

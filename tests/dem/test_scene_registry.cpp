@@ -5,9 +5,9 @@
 // an imported packing as the box scenes do.
 #include "dem_test_scenes.hpp"
 
-#include <fdcosim/dem/particle_io.hpp>
-#include <fdcosim/dem/scene.hpp>
-#include <fdcosim/dem/triaxial_case.hpp>
+#include <fdcosim/dem/io/particle_io.hpp>
+#include <fdcosim/dem/scenes/scene.hpp>
+#include <fdcosim/dem/scenes/triaxial_case.hpp>
 
 #include <gtest/gtest.h>
 

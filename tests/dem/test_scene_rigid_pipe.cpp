@@ -1,4 +1,4 @@
-// The case-driven scenes (scenes.hpp, coupled.hpp) on a small box.
+// The box scenes (box_scenes.hpp, coupled.hpp) on a small box.
 // Physics checked:
 // - case keys are read with their ranges, unknown keys are refused;
 // - a rigid pipe pulled axially through a packing under surcharge is resisted
@@ -10,8 +10,8 @@
 //   the opposite of what the particles received from it (action = reaction);
 // - a stand-in that settles with the bed rests on the soil under it, and the
 //   saved packing is in the frame of the case's pipe axis.
-#include "fdcosim/dem/coupled.hpp"
-#include "fdcosim/dem/scenes.hpp"
+#include "fdcosim/dem/scenes/coupled.hpp"
+#include "fdcosim/dem/scenes/box_scenes.hpp"
 #include "dem_test_scenes.hpp"
 
 #include <gtest/gtest.h>

@@ -9,11 +9,11 @@
 //   the 16 kN/m³ of Table 2 over 0.35 m, is ~1 %; the residual comes from
 //   the packing's remaining vibration, averaged over 2000 steps);
 // - stress-controlled side walls hold their stress (the test below).
-#include "fdcosim/dem/box_scene.hpp"
-#include "fdcosim/dem/packing.hpp"
-#include "fdcosim/dem/servo_control.hpp"
-#include "fdcosim/dem/servo_wall.hpp"
-#include "fdcosim/dem/simulation.hpp"
+#include "fdcosim/dem/scenes/box_scene.hpp"
+#include "fdcosim/dem/scenes/packing.hpp"
+#include "fdcosim/dem/engine/servo_control.hpp"
+#include "fdcosim/dem/engine/servo_wall.hpp"
+#include "fdcosim/dem/engine/simulation.hpp"
 
 #include <gtest/gtest.h>
 

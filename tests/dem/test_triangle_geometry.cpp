@@ -2,7 +2,7 @@
 // functions (the N_i of paper eq. 13). Pure geometry: the answers are exact up
 // to round-off, so tolerances are a few ulps of the coordinates (1e-12 m for
 // unit-sized triangles).
-#include "fdcosim/dem/triangle_geometry.hpp"
+#include "fdcosim/dem/engine/triangle_geometry.hpp"
 
 #include <gtest/gtest.h>
 

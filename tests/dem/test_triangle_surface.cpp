@@ -15,10 +15,10 @@
 //   where its contacts carry its weight.
 // Forces are linear in the overlap, so the tolerances are round-off (1e-9
 // relative) unless stated otherwise.
-#include "fdcosim/dem/material.hpp"
-#include "fdcosim/dem/particles.hpp"
-#include "fdcosim/dem/simulation.hpp"
-#include "fdcosim/dem/triangle_surface.hpp"
+#include "fdcosim/dem/engine/material.hpp"
+#include "fdcosim/dem/engine/particles.hpp"
+#include "fdcosim/dem/engine/simulation.hpp"
+#include "fdcosim/dem/engine/triangle_surface.hpp"
 
 #include <gtest/gtest.h>
 

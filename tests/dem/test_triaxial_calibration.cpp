@@ -2,7 +2,7 @@
 // macro properties, in few runs, on analytic maps shaped like a sphere
 // packing's response (modulus ∝ particle modulus, friction angle saturating
 // with micro friction), whose exact solution is known.
-#include "fdcosim/dem/triaxial_calibration.hpp"
+#include "fdcosim/dem/scenes/triaxial_calibration.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The macro properties read off a triaxial test (friction angles, initial
 // modulus, Poisson's ratio, dilation angle) recover the values built into
 // synthetic curves whose properties are known in closed form.
-#include "fdcosim/dem/triaxial_properties.hpp"
+#include "fdcosim/dem/scenes/triaxial_properties.hpp"
 
 #include <gtest/gtest.h>
 

@@ -4,9 +4,9 @@
 // compression, and the stress the walls carry equals the average stress of
 // the contacts inside (Love–Weber): exactly once the unbalanced forces are
 // counted, and within 3 % at rest.
-#include "fdcosim/dem/triaxial_case.hpp"
-#include "fdcosim/dem/triaxial_output.hpp"
-#include "fdcosim/dem/triaxial_scene.hpp"
+#include "fdcosim/dem/scenes/triaxial_case.hpp"
+#include "fdcosim/dem/scenes/triaxial_output.hpp"
+#include "fdcosim/dem/scenes/triaxial_scene.hpp"
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // equals the traction on the boundary of a sample in equilibrium; here a
 // simple cubic lattice of equal spheres under a known axial load, where both
 // are known in closed form.
-#include "fdcosim/dem/stress_measure.hpp"
+#include "fdcosim/dem/engine/stress_measure.hpp"
 
 #include <gtest/gtest.h>
 

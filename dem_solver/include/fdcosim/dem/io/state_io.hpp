@@ -1,0 +1,44 @@
+// Full state of a DEM run in one HDF5 file, so that a run restarted from it
+// continues exactly as the run that wrote it (bitwise, for the same thread
+// count): particles in their current slot order with every field that the
+// next step reads, time, step and dt, the history of every sphere–sphere
+// contact (keyed by particle ids), the state of every boundary (planar and
+// servo walls: position, velocity, servo mode and settings, contact
+// histories; triangle surfaces: vertex positions and velocities, contact
+// histories with their last normals), and the energy ledger.
+//
+// How the exactness is obtained: the neighbour list (its rows, its thread
+// partition, the particles' sorting) is not stored; instead save_state asks
+// the saving simulation for a neighbour rebuild at its next step, and
+// load_state rebuilds at once from the same particle arrays, then puts the
+// saved histories into the fresh list. Both runs therefore take their next
+// step from identical arrays. (A run that never saved would rebuild at other
+// steps and differ at round-off level, as two runs with different skins do.)
+//
+// File layout (all SI): /state @time @step @dt @format; /state/particles/*;
+// /state/pairs/{ids, shear_force, rolling_moment, twisting_moment};
+// /state/boundaries/<k>/... with @name and @kind; /state/energy (ledger).
+#pragma once
+
+#include <fdcosim/dem/engine/simulation.hpp>
+
+#include <filesystem>
+#include <stdexcept>
+
+namespace fdcosim::dem {
+
+class StateFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Writes the state (and asks `simulation` for a rebuild at its next step).
+void save_state(Simulation& simulation, const std::filesystem::path& path);
+
+/// Reads a state into `simulation`, which must have been built with the same
+/// materials and the same boundaries in the same order (the scene code that
+/// made the saved run); its particles are replaced. Throws StateFileError
+/// naming what does not match.
+void load_state(Simulation& simulation, const std::filesystem::path& path);
+
+}  // namespace fdcosim::dem

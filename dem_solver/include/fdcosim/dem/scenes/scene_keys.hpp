@@ -1,0 +1,33 @@
+// The case keys that every DEM scene reads the same way, under the same
+// names: [dem.soil] (the micro-parameters, paper Table 2, and the sieve
+// curve), [dem] threads, local_damping and timestep_safety.
+#pragma once
+
+#include "fdcosim/case/case_reader.hpp"
+#include "fdcosim/dem/engine/particle_size_distribution.hpp"
+#include "fdcosim/dem/scenes/triaxial_scene.hpp"
+
+#include <string>
+#include <vector>
+
+namespace fdcosim::dem {
+
+/// Reads [dem.soil]: the micro-parameters (Table 2) and the sieve curve
+/// (rows diameter m, percent passing) into `psd`.
+SoilMicroParameters read_soil_section(const casefile::Section& soil,
+                                      std::vector<ParticleSizeDistribution::Row>& psd);
+
+/// Reads the key `psd` of a section (rows diameter m, percent passing),
+/// `fallback` when absent; a curve that is not a sieve curve is refused.
+std::vector<ParticleSizeDistribution::Row> read_psd(const casefile::Section& section,
+                                                    const std::vector<ParticleSizeDistribution::Row>& fallback,
+                                                    const char* doc);
+
+/// Reads [dem] threads, local_damping and timestep_safety (the integrator's).
+void read_step_settings(const casefile::Section& dem, int& threads, double& local_damping, double& timestep_safety);
+
+/// Refuses `keys` in `section`, naming the section `to` that every scene
+/// reads them from.
+void refuse_moved_keys(const casefile::Section& section, const std::vector<std::string>& keys, const std::string& to);
+
+}  // namespace fdcosim::dem

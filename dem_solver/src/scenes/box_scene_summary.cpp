@@ -1,0 +1,22 @@
+#include "box_scene_summary.hpp"
+
+#include "fdcosim/dem/scenes/packing_generator.hpp"
+
+namespace fdcosim::dem {
+
+void summarise_box_state(nlohmann::json& summary, Simulation& simulation, BoxScene& box) {
+  summary["particles"] = double(simulation.particles().size());
+  summary["porosity"] = box.porosity(simulation);
+  const Eigen::Matrix3d stress = contact_stress(simulation, box.container_volume());
+  summary["mean_stress_pa"] = stress.trace() / 3.0;
+  summary["vertical_stress_pa"] = stress(2, 2);
+  summary["top_stress_pa"] = box.top_stress();
+  summary["bottom_stress_pa"] = box.bottom_stress();
+  summary["box_height_m"] = box.box().upper[2] - box.box().lower[2];
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace fdcosim::dem

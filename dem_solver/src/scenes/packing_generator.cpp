@@ -1,0 +1,205 @@
+#include "fdcosim/dem/scenes/packing_generator.hpp"
+
+#include "fdcosim/dem/engine/stress_measure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace fdcosim::dem {
+
+namespace {
+
+// Number of radius increments of the growth stage: each is a small fraction
+// of the skin, so no contact is missed between two neighbour-list rebuilds.
+constexpr int kGrowthIncrements = 50;
+
+// YADE's unbalanced force with the weight included: mean |Σ contact forces +
+// m g| over the free particles over the mean contact force. (The weight must
+// be in: a bed at rest under gravity carries it through its contacts, so the
+// contact forces alone never balance.)
+double unbalanced_ratio(const Simulation& simulation) {
+  const ParticleStore& p = simulation.particles();
+  const Vec3 gravity = simulation.settings().integrator.gravity;
+  double contact_sum = 0.0;
+  std::size_t n_contacts = 0;
+  simulation.for_each_pair_contact([&](const PairContact& c) {
+    contact_sum += std::sqrt(c.normal_force * c.normal_force + c.shear_force.squaredNorm());
+    ++n_contacts;
+  });
+  double net_sum = 0.0;
+  std::size_t n_free = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.inverse_mass[i] <= 0.0) continue;
+    net_sum += (p.force[i] + p.mass(i) * gravity).norm();
+    ++n_free;
+  }
+  if (n_contacts == 0 || n_free == 0 || contact_sum == 0.0) return 1.0;
+  return (net_sum / double(n_free)) / (contact_sum / double(n_contacts));
+}
+
+void set_soil_friction(Simulation& simulation, std::uint16_t soil, double friction_angle,
+                       bool rolling) {
+  PairProperties pair = simulation.materials().pair(soil, soil);
+  pair.friction_angle = friction_angle;
+  pair.rolling = rolling;
+  simulation.materials().set_pair(soil, soil, pair);
+  simulation.particles_changed();  // the kernel choice (rolling or not) is redone
+}
+
+StageReport report(const std::string& stage, Simulation& simulation, const BoxScene& scene,
+                   double friction_angle, double unbalanced) {
+  StageReport r;
+  r.stage = stage;
+  r.step = simulation.step_index();
+  r.time = simulation.time();
+  r.porosity = scene.porosity(simulation);
+  const Eigen::Matrix3d stress = contact_stress(simulation, scene.container_volume());
+  r.mean_stress = stress.trace() / 3.0;
+  r.vertical_stress = stress(2, 2);
+  r.top_stress = scene.top_stress();
+  r.bottom_stress = scene.bottom_stress();
+  r.unbalanced = unbalanced;
+  r.friction_angle = friction_angle;
+  if (const TriangleSurface* pipe = scene.pipe()) {
+    r.pipe_settlement = -pipe->vertical_offset();
+    const double soil_load = std::abs(pipe->total_force().z());
+    r.pipe_unbalanced = soil_load > 0.0 ? std::abs(pipe->net_vertical_force()) / soil_load : 0.0;
+  }
+  return r;
+}
+
+}  // namespace
+
+double DensificationTrace::recent_drop(double window) const {
+  if (samples_.size() < 2) return 0.0;
+  const Sample& last = samples_.back();
+  for (auto it = samples_.rbegin(); it != samples_.rend(); ++it)
+    if (last.time - it->time >= window) return it->porosity - last.porosity;
+  return samples_.front().porosity - last.porosity;  // a stage shorter than the window
+}
+
+Eigen::Matrix3d contact_stress(const Simulation& simulation, double volume) {
+  AverageStressAccumulator accumulator;
+  // Force on 2 is F_N n + F_T (contact_law.hpp); branch 1 -> 2 is n (r1 + r2 − Δ).
+  const ParticleStore& p = simulation.particles();
+  simulation.for_each_pair_contact([&](const PairContact& c) {
+    const double distance = p.radius[c.slot1] + p.radius[c.slot2] - c.overlap;
+    accumulator.add_contact(c.normal_force * c.normal + c.shear_force, distance * c.normal);
+  });
+  return accumulator.stress(volume);
+}
+
+double settle(Simulation& simulation, double threshold, double min_time, double max_time,
+              std::int64_t check_interval) {
+  return settle_until(simulation, threshold, min_time, max_time, check_interval, [] { return false; });
+}
+
+double settle_until(Simulation& simulation, double threshold, double min_time, double max_time,
+                    std::int64_t check_interval, const std::function<bool()>& done) {
+  const double start = simulation.time();
+  double ratio = 1.0;
+  while (simulation.time() - start < max_time) {
+    simulation.run(check_interval);
+    ratio = unbalanced_ratio(simulation);
+    if (done()) break;
+    if (simulation.time() - start >= min_time && ratio < threshold) break;
+  }
+  return ratio;
+}
+
+std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scene,
+                                          std::uint16_t soil,
+                                          const std::vector<double>& final_radii,
+                                          const GenerationSettings& settings,
+                                          const std::function<void(const StageReport&)>& on_stage) {
+  if (scene.servo_top() == nullptr) {
+    throw std::invalid_argument("packing generation needs a servo-controlled top wall");
+  }
+  const PairProperties soil_pair = simulation.materials().pair(soil, soil);
+  std::vector<StageReport> reports;
+  auto record = [&](StageReport r) {
+    reports.push_back(r);
+    if (on_stage) on_stage(r);
+  };
+  auto settle_now = [&](double threshold) {
+    return settle(simulation, threshold, settings.min_settle_time, settings.max_settle_time,
+                  settings.check_interval);
+  };
+
+  // 1. grow, at the deposition friction and without rolling resistance.
+  double friction = settings.deposition_friction_angle;
+  set_soil_friction(simulation, soil, friction, false);
+  ParticleStore& particles = simulation.particles();
+  std::vector<double> start_radius(final_radii.size(), 0.0);
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    if (particles.id[i] >= final_radii.size()) {
+      throw std::invalid_argument("packing generation: no final radius for particle " +
+                                  std::to_string(particles.id[i]));
+    }
+    start_radius[particles.id[i]] = particles.radius[i];
+  }
+  const auto steps_per_increment = std::max<std::int64_t>(
+      1, std::int64_t(settings.growth_time / simulation.timestep() / kGrowthIncrements));
+  for (int k = 1; k <= kGrowthIncrements; ++k) {
+    const double t = double(k) / kGrowthIncrements;
+    ParticleStore& store = simulation.particles();  // slots re-sorted by rebuilds
+    for (std::size_t i = 0; i < store.size(); ++i) {
+      const std::uint32_t id = store.id[i];
+      store.radius[i] = start_radius[id] + t * (final_radii[id] - start_radius[id]);
+      store.update_mass(i, simulation.materials());
+    }
+    simulation.particles_changed();
+    simulation.run(steps_per_increment);
+  }
+  // The stable step grows with the radii (p-wave criterion, r / sqrt(E/ρ)).
+  simulation.set_timestep(simulation.stable_timestep());
+  // The porosity at each check of a settle, to tell a bed still densifying
+  // at its friction from one that has stopped.
+  DensificationTrace trace;
+  auto densifying = [&](StageReport r) {
+    r.porosity_drop = trace.recent_drop(settings.densification_window);
+    r.still_densifying = r.unbalanced >= settings.stage_unbalanced_threshold &&
+                         r.porosity_drop > settings.densification_limit;
+    return r;
+  };
+  // Settles as settle_now does, recording the porosity at each check; stops
+  // as well once the porosity is at or below `stop_at` (0: never).
+  auto settle_traced = [&](double stop_at) {
+    trace.clear();
+    return settle_until(simulation, settings.stage_unbalanced_threshold, settings.min_settle_time,
+                        settings.max_settle_time, settings.check_interval, [&] {
+                          trace.add(simulation.time(), scene.porosity(simulation));
+                          return trace.last_porosity() <= stop_at;
+                        });
+  };
+  record(densifying(report("grow", simulation, scene, friction, settle_traced(0.0))));
+
+  // 2. compact: lower the friction until the porosity reaches the target.
+  // A bed still densifying at the end of a round would go on densifying at
+  // the friction it has: lowering the friction then overshoots the target (a
+  // 348 000-grain bed went from 0.414, still compacting, to 0.394 in one
+  // round). So the friction is lowered only after a round that ended with
+  // the bed no longer densifying (at rest, or the porosity has stopped
+  // falling), and a round stops as soon as the porosity is reached (step 3
+  // then locks it in).
+  const double upper = settings.target_porosity + 0.5 * settings.porosity_tolerance;
+  for (int round = 1; round <= settings.max_compaction_rounds; ++round) {
+    if (scene.porosity(simulation) <= upper) break;
+    if (!reports.back().still_densifying) {
+      friction = std::atan(std::tan(friction) * settings.friction_reduction);
+      set_soil_friction(simulation, soil, friction, false);
+    }
+    const double ratio = settle_traced(upper);
+    record(densifying(report("compact " + std::to_string(round), simulation, scene, friction, ratio)));
+  }
+
+  // 3. restore the soil's friction and rolling resistance, settle.
+  simulation.materials().set_pair(soil, soil, soil_pair);
+  simulation.particles_changed();
+  record(report("restore", simulation, scene, soil_pair.friction_angle,
+                settle_now(settings.unbalanced_threshold)));
+  return reports;
+}
+
+}  // namespace fdcosim::dem

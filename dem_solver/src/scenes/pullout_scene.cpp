@@ -1,0 +1,257 @@
+// [dem] scene = "pullout": the soil of the coupled pull-out (paper §3.3).
+// The packing comes from [dem.packing] file, from the stage "packing" the
+// launcher made (--stage-dir packing=DIR), or is generated first (with a
+// rigid pipe standing in for the FE pipe) into DIR/packing. The interface
+// triangles come from the coupler (coupled.hpp); each coupling step the
+// soil receives the pipe's surface positions and sends back its forces
+// (eq. 12-13). Writes dem_interface.csv/.h5, dem_energy.csv/.h5, snapshots
+// and dem_state.h5 (cases/pullout_quick/README.md).
+#include "scene_list.hpp"
+
+#include "fdcosim/dem/scenes/coupled.hpp"
+#include "fdcosim/dem/io/output.hpp"
+#include "fdcosim/dem/io/particle_io.hpp"
+#include "fdcosim/dem/scenes/box_scenes.hpp"
+#include "fdcosim/dem/scenes/snapshot_schedule.hpp"
+#include "fdcosim/dem/io/state_io.hpp"
+#include "fdcosim/protocol/participant_link.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+#ifndef FDCOSIM_VERSION
+#define FDCOSIM_VERSION "unknown"
+#endif
+
+namespace fdcosim::dem {
+namespace {
+
+/// Stage "packing": the grains generated around the pipe's stand-in,
+/// compacted and settled under the surcharge (DIR/packing.h5). Bump when
+/// the packing's algorithm or file format changes: the launcher's stage
+/// cache is keyed on it, not on this program's bytes.
+constexpr int kPackingStageVersion = 1;
+
+// How far past the interface's stable step a run may start (the coupled
+// loop below): below it the coupler's lowering of the step saves the run.
+constexpr double kInterfaceStepMargin = 10.0;
+
+// The run's step against its stable step, and what the neighbour search
+// cost (a wide grading shortens the step and lengthens the search: the hard
+// case `wide-grading`, docs/stability.md).
+void report_run_cost(const Simulation& simulation, std::uint64_t n_steps, std::chrono::duration<double> elapsed) {
+  const auto& radius = simulation.particles().radius;
+  const auto [smallest, largest] = std::minmax_element(radius.begin(), radius.end());
+  const NeighbourSearch& search = simulation.neighbours();
+  std::cout << "fdcosim-dem: " << n_steps << " steps of " << simulation.timestep() << " s in " << elapsed.count()
+            << " s; stable step " << simulation.stable_timestep() << " s ([dem] timestep_safety x the smaller of the "
+            << "p-wave step " << simulation.p_wave_timestep() << " s and the contact step "
+            << simulation.contact_timestep() << " s); grains " << radius.size() << ", radii "
+            << *smallest << " to " << *largest << " m (1:" << *largest / *smallest << "); neighbour search "
+            << search.n_rebuilds() << " rebuilds in " << search.rebuild_seconds() << " s ("
+            << 100.0 * search.rebuild_seconds() / std::max(elapsed.count(), 1e-12) << " % of the run), "
+            << search.pairs().n_pairs() << " pairs listed (" << 2.0 * double(search.pairs().n_pairs()) / double(radius.size())
+            << " per grain)";
+  if (const Simulation::OverlapRecord& deepest = simulation.largest_overlap_seen(); deepest.step >= 0)
+    std::cout << "; largest overlap " << deepest.overlap.ratio << " of the smaller radius (grains "
+              << deepest.overlap.id1 << " and " << deepest.overlap.id2 << ", step " << deepest.step << ", t = "
+              << deepest.time << " s)";
+  std::cout << std::endl;
+}
+
+int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoint,
+                        const std::filesystem::path& out) {
+  std::filesystem::create_directories(out);
+  Packing packing;
+  if (!settings.packing_file.empty()) {
+    packing = read_packing(settings.packing_file);
+    std::cout << "packing " << settings.packing_file.string() << ": " << packing.size() << " particles" << std::endl;
+  } else {
+    std::cout << "no [dem.packing] file: generating the packing first" << std::endl;
+    SceneModel generated = generate_scene_packing(settings, out / "packing",
+                                                  [](const std::string& line) { std::cout << line << std::endl; });
+    packing = packing_of(generated);
+  }
+  CoupledSoil soil(settings, packing);
+  protocol::ParticipantLink link(protocol::Role::dem, endpoint, "fdcosim-dem", FDCOSIM_VERSION);
+  try {
+    const protocol::StartInfo start = link.hello(soil.stable_timestep(), nullptr);
+    soil.attach_interface(start.triangles, start.vertex_coordinates);
+    if (!start.vertex_masses.empty() && settings.interface_step_limit) soil.set_vertex_masses(start.vertex_masses);
+    soil.set_timestep(link.dt());
+    // The stable step announced to the coupler: the grains' own (HELLO),
+    // lowered when the interface springs against the pipe's masses need it.
+    double announced_step = soil.stable_timestep();
+    double shortest_interface_step = INFINITY;
+    const std::filesystem::path results = start.output_dir.empty() ? out : std::filesystem::path(start.output_dir);
+    std::filesystem::create_directories(results);
+    // Snapshots for the soil displacement field and the contact network of
+    // paper Figures 15-16: after the first step, at the pull start, at each
+    // [dem.output] snapshots_at leading-end displacement, and at the end.
+    SnapshotWriter snapshots(results / "snapshots");
+    SnapshotSchedule snapshot_schedule(settings.snapshots_at);
+    const LeadingEnd leading_end(start.vertex_coordinates);
+    double leading_end_displacement = 0.0;
+    bool walls_held = false;
+    if (settings.front_opening_radius > 0.0)  // cut by attach_interface about the FE pipe's axis
+      std::cout << "front wall: an opening of radius " << settings.front_opening_radius
+                << " m about the pipe's axis" << std::endl;
+    TimeSeries series(results / "dem_interface.csv", results / "dem_interface.h5",
+                      {"time", "force_x", "force_y", "force_z", "n_contacts", "normal_force_sum", "top_stress",
+                       "side_stress_y_min", "side_stress_y_max", "front_stress", "tunnelled",
+                       "leading_end_displacement", "largest_overlap_ratio"});
+    // The soil's side of the coupled energy balance (tools/pullout_report.py):
+    // its ledger (energy.hpp) from the run's start, and the work of the
+    // pipe's motion on the grains, which the FE's work of the soil's forces
+    // on the pipe should cancel.
+    std::optional<TimeSeries> energy_series;
+    if (settings.energy_balance) {
+      soil.simulation().set_energy_tracking(true);
+      soil.interface().reset_work_on_particles();
+      std::vector<std::string> columns{"time"};
+      for (const std::string& c : energy_columns()) columns.push_back(c);
+      columns.push_back("interface_work");
+      energy_series.emplace(results / "dem_energy.csv", results / "dem_energy.h5", columns);
+    }
+    const auto record_every = std::max<std::uint64_t>(1, std::uint64_t(settings.record_interval / link.dt()));
+    double t = 0.0;
+    const auto run_start = std::chrono::steady_clock::now();
+    for (std::uint64_t n = 0; n < link.n_steps(); ++n) {
+      // The grains' own forces of step n while the FE computes the positions
+      // of t_n (coupler/README.md, "overlap"); a timestep change reaches the
+      // DEM a step early for this.
+      soil.set_timestep(link.dt_at(n));
+      soil.prepare_step();
+      const protocol::PositionsData p = link.receive_positions(n, t);
+      if (p.positions.size() != 3 * soil.interface().n_vertices() || p.velocities.size() != p.positions.size()) {
+        throw std::runtime_error("positions of " + std::to_string(p.positions.size() / 3) + " vertices for an interface of " +
+                                 std::to_string(soil.interface().n_vertices()));
+      }
+      const std::vector<double>& forces = soil.step(p.positions.data(), p.velocities.data());
+      const CoupledSoil::InterfaceStep limit = soil.interface_stable_step();
+      // The coupler lowers the step two steps after it is told: at 10 times
+      // the limit the pipe's surface grows by (omega dt)^2 ~ 400 a step
+      // meanwhile (the tiny case's pipe survived 11.5 x, not 17 x).
+      if (n == 0 && link.dt() > kInterfaceStepMargin * limit.dt) {
+        std::ostringstream message;
+        message << "the interface springs at vertex " << limit.vertex << " (" << limit.stiffness
+                << " N/m against its " << limit.mass << " kg of pipe) allow a coupling step of at most "
+                << limit.dt << " s, and the coupling step is " << link.dt() << " s, " << link.dt() / limit.dt
+                << " times longer (the limit " << kInterfaceStepMargin
+                << "): the first steps, before the coupler can lower it, would blow the pipe's surface up. Lower "
+                   "[coupling] safety by that factor, or make the pipe heavier or the grains softer";
+        throw std::runtime_error(message.str());
+      }
+      link.send_forces(n, t, forces);
+      shortest_interface_step = std::min(shortest_interface_step, limit.dt);
+      // Only a step in use past the bound is lowered (the bound, Gershgorin's,
+      // is conservative; the runs below it are left as they are).
+      if (limit.dt < link.dt() && limit.dt < 0.99 * announced_step) {
+        std::cout << "fdcosim-dem: step " << n << ": the interface springs at vertex " << limit.vertex << " ("
+                  << limit.stiffness << " N/m against its " << limit.mass
+                  << " kg of pipe) allow a coupling step of at most 2 sqrt(m/S) = " << limit.dt
+                  << " s, below the " << announced_step << " s announced: the coupler is told" << std::endl;
+        announced_step = limit.dt;
+        link.send_timestep_update(n, t + link.dt(), announced_step);
+      }
+      t += link.dt();
+      leading_end_displacement = leading_end.displacement(p.positions.data());
+      if ((settings.stress_controlled_sides || settings.stress_controlled_front) && !walls_held &&
+          leading_end_displacement > SnapshotSchedule::kPullStartThreshold) {
+        walls_held = true;
+        if (settings.stress_controlled_sides) {
+          const std::array<double, 2> held = soil.box().hold_side_stresses();
+          std::cout << "pull started at t = " << t << " s: side walls now hold " << held[0] << " Pa (y-) and "
+                    << held[1] << " Pa (y+)" << std::endl;
+        }
+        if (settings.stress_controlled_front) {
+          std::cout << "pull started at t = " << t << " s: the front wall now holds "
+                    << soil.box().hold_front_stress() << " Pa" << std::endl;
+        }
+      }
+      if (const std::string reason = snapshot_schedule.after_step(leading_end_displacement);
+          settings.snapshots && !reason.empty()) {
+        snapshots.write(soil.simulation(), {reason, leading_end_displacement}, &soil.interface());
+      }
+      if (n % record_every == 0 || n + 1 == link.n_steps()) {
+        const Vec3 f = soil.interface().total_force();
+        // The sum of the contact normal forces on the pipe: |force_x| / normal_force_sum is
+        // the friction coefficient the interface mobilises (tan 40 deg = 0.84 at full slip).
+        double normal_sum = 0.0;
+        for (const SurfaceContact& c : soil.interface().contacts()) normal_sum += c.normal_force;
+        const std::array<double, 2> sides = soil.box().side_stresses();
+        series.record({t, f.x(), f.y(), f.z(), double(soil.interface().n_contacts()), normal_sum,
+                       soil.box().top_stress(), sides[0], sides[1], soil.box().front_stress(),
+                       double(soil.interface().n_tunnelled()),
+                       leading_end_displacement, soil.simulation().largest_overlap_seen().overlap.ratio});
+        if (energy_series) {
+          std::vector<double> row{t};
+          for (const double v : energy_row(soil.simulation())) row.push_back(v);
+          row.push_back(soil.interface().work_on_particles());
+          energy_series->record(row);
+        }
+      }
+    }
+    link.send_done(link.n_steps(), t);
+    report_run_cost(soil.simulation(), link.n_steps(), std::chrono::steady_clock::now() - run_start);
+    if (!start.vertex_masses.empty() && settings.interface_step_limit)
+      std::cout << "fdcosim-dem: the interface springs against the pipe's masses allowed a coupling step of "
+                << shortest_interface_step << " s at the least (the last coupling step " << link.dt() << " s)"
+                << std::endl;
+    series.close();
+    if (energy_series) energy_series->close();
+    if (settings.snapshots) {
+      snapshots.write(soil.simulation(), {"end", leading_end_displacement}, &soil.interface());
+    }
+    save_state(soil.simulation(), results / "dem_state.h5");
+    return 0;
+  } catch (const protocol::PeerStopped& stopped) {
+    save_state(soil.simulation(), out / "dem_state.h5");  // keep what was computed
+    std::cerr << "fdcosim-dem: error: " << stopped.what() << "\n";
+    return 1;
+  } catch (const protocol::CouplingError&) {
+    throw;
+  } catch (const std::exception& error) {
+    link.send_error(error.what());
+    throw;
+  }
+}
+
+class PulloutScene final : public Scene {
+ public:
+  std::string name() const override { return "pullout"; }
+  std::string summary() const override {
+    return "the soil of the coupled pull-out: the pipe's surface from the coupler; makes the stage \"packing\"";
+  }
+  void check(const casefile::CaseFile& file) const override { read_scene_settings(file); }
+  std::vector<StageKind> stages() const override { return {{"packing", kPackingStageVersion}}; }
+  void make_stage(const casefile::CaseFile& file, const std::string& stage,
+                  const std::filesystem::path& out) const override {
+    if (stage != "packing") Scene::make_stage(file, stage, out);
+    const SceneSettings settings = read_scene_settings(file);
+    std::filesystem::create_directories(out);
+    generate_scene_packing(settings, out, [](const std::string& line) { std::cout << line << std::endl; });
+  }
+  bool runs_coupled() const override { return true; }
+  int run_coupled(const casefile::CaseFile& file, const CoupledRunInputs& inputs,
+                  const std::filesystem::path& out) const override {
+    SceneSettings settings = read_scene_settings(file);
+    if (const auto packing = inputs.stage_dirs.find("packing"); packing != inputs.stage_dirs.end())
+      settings.packing_file = packing->second / "packing.h5";
+    return run_coupled_pullout(settings, inputs.endpoint, out);
+  }
+};
+
+}  // namespace
+
+const Scene& scene_list::pullout() {
+  static const PulloutScene scene;
+  return scene;
+}
+
+}  // namespace fdcosim::dem
