@@ -33,6 +33,8 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(GTest REQUIRED)
+# The solvers' summaries (fe_summary.json, dem_summary.json).
+find_package(nlohmann_json 3.10 REQUIRED)
 find_package(PkgConfig REQUIRED)
 # libzmq: only zmq.h and the library. Its pkg-config file adds mit-krb5's
 # include path, which CMake files under the include directories on the first

@@ -29,6 +29,8 @@ add_library(fdcosim_fe STATIC
   src/step_benchmark.cpp
   src/h5_file.cpp
   src/results_writer.cpp
+  src/asce_axial_force.cpp
+  src/pullout_summary.cpp
   src/run_recorder.cpp
   src/standalone_run.cpp
   src/coupled_run.cpp
@@ -36,7 +38,7 @@ add_library(fdcosim_fe STATIC
 target_include_directories(fdcosim_fe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # fdcosim_hdf5 (serial HDF5) before deal.II, which drags in the MPI build of
 # the same library: the serial one must be found first at run time.
-target_link_libraries(fdcosim_fe PUBLIC fdcosim_case fdcosim_hdf5 fdcosim_fe_mesh
+target_link_libraries(fdcosim_fe PUBLIC fdcosim_case fdcosim_hdf5 fdcosim_fe_mesh nlohmann_json::nlohmann_json
                                   PRIVATE fdcosim_participant Eigen3::Eigen)
 
 add_executable(fdcosim-fe app/main.cpp)

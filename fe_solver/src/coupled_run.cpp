@@ -102,7 +102,7 @@ int run_coupled(const std::filesystem::path& case_path, const std::string& endpo
       }
       if (!initial_written && t + link.dt() >= pull_start) {
         for (double& f : initial_forces) f /= double(n_initial);
-        writer.write_initial_interface_forces(initial_forces);
+        recorder.set_initial_interface_forces(initial_forces);
         initial_written = true;
       }
       simulation.set_time_step(link.dt() / link.subcycles());

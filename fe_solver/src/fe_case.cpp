@@ -170,6 +170,22 @@ FeSettings read_fe_settings(const Section& fe) {
   } else {
     settings.output.profiles_at = {0.002, 0.005, 0.010, 0.014};
   }
+  if (const auto s = fe.optional_section("asce")) {
+    // The soil of eq. 15 is the paper's test soil (Table 1), not the DEM's
+    // grains, whose own friction and unit weight are other numbers.
+    const AsceInputs paper;
+    settings.asce.unit_weight = s->number("unit_weight", paper.unit_weight, casefile::positive(),
+                                          "unit weight gamma' of the soil in eq. 15, N/m^3 (paper Table 1)");
+    settings.asce.burial_depth = s->number("burial_depth", paper.burial_depth, casefile::positive(),
+                                           "depth H of the pipe axis below the surface in eq. 15, m (paper section 3)");
+    settings.asce.soil_friction_angle =
+        s->number("soil_friction_angle", paper.soil_friction_angle, casefile::between(0.0, 89.0),
+                  "friction angle phi of the soil in eq. 15, degrees (paper Table 1)");
+    settings.asce.interface_factor =
+        s->number("interface_factor", paper.interface_factor, casefile::between(0.0, 1.0),
+                  "f in the interface friction angle delta = f phi of eq. 15 (ASCE 1984: 0.6 for polyethylene)");
+    s->finish();
+  }
   if (settings.output.gauge_distance > settings.pipe.length)
     fe.fail("output", "gauge_distance is longer than the pipe");
   fe.finish();

@@ -3,6 +3,8 @@
 #include <fdcosim/fe/results_writer.hpp>
 
 #include <cstdio>
+#include <limits>
+#include <stdexcept>
 #include <fstream>
 
 namespace fdcosim::fe {
@@ -83,8 +85,8 @@ void ResultsWriter::flush() {
   file_->flush();
 }
 
-void ResultsWriter::add_snapshot(const std::string& label, double time, double leading_end_displacement,
-                                 const std::vector<double>& displacement) {
+std::string ResultsWriter::add_snapshot(const std::string& label, double time, double leading_end_displacement,
+                                        const std::vector<double>& displacement) {
   const std::string name = snapshot_name(snapshot_times_.size());
   const std::string group = "/profiles/" + name;
   file_->ensure_group(group);
@@ -105,6 +107,32 @@ void ResultsWriter::add_snapshot(const std::string& label, double time, double l
   snapshot_times_.push_back(time);
   flush();
   write_xdmf();
+  return name;
+}
+
+void ResultsWriter::write_summary(const nlohmann::ordered_json& summary) {
+  // Each object a group, its numbers and texts the group's attributes.
+  const auto write_group = [&](const auto& self, const std::string& group, const nlohmann::ordered_json& object) -> void {
+    file_->ensure_group(group);
+    for (const auto& [key, value] : object.items()) {
+      if (value.is_object())
+        self(self, group + "/" + key, value);
+      else if (value.is_number())
+        file_->attribute(group, key, value.template get<double>());
+      else if (value.is_null())
+        file_->attribute(group, key, std::numeric_limits<double>::quiet_NaN());
+      else if (value.is_string())
+        file_->attribute(group, key, value.template get<std::string>());
+      else
+        throw std::logic_error("fe summary: " + group + "/" + key + " is a " + value.type_name() +
+                               " (expected an object, a number or a text)");
+    }
+  };
+  write_group(write_group, "/summary", summary);
+  file_->flush();
+  std::ofstream json(directory_ / "fe_summary.json");
+  json << summary.dump(2) << "\n";
+  if (!json) throw std::runtime_error((directory_ / "fe_summary.json").string() + ": write failed");
 }
 
 void ResultsWriter::write_xdmf() const {

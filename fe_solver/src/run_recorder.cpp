@@ -11,6 +11,7 @@ RunRecorder::RunRecorder(PipeSimulation& simulation, ResultsWriter& writer, doub
     : simulation_(simulation),
       writer_(writer),
       sample_interval_(sample_interval),
+      summary_(simulation.model(), simulation.settings().asce),
       pending_profiles_(simulation.settings().output.profiles_at) {
   std::sort(pending_profiles_.begin(), pending_profiles_.end());
   const FeSettings& s = simulation.settings();
@@ -38,6 +39,7 @@ void RunRecorder::sample() {
                       simulation_.gauge_strain(), energies.kinetic, energies.internal,
                       simulation_.relative_out_of_balance(), solver.time_step(),
                       energies.applied_work - energies.load_work, energies.load_work, energies.damping_loss});
+  summary_.observe_sample(simulation_.leading_end_displacement(), simulation_.pull_force(), simulation_.gauge_strain());
   if (simulation_.loading().applied_fraction(solver.time()) < 0.1 || !(energies.internal > 0.0)) return;
   const double ratio = energies.kinetic / energies.internal;
   if (ratio > largest_energy_ratio_) {
@@ -56,7 +58,7 @@ void RunRecorder::record() {
   while (!pending_profiles_.empty() && displacement >= pending_profiles_.front() - 1e-12) {
     std::ostringstream label;
     label << "leading-end displacement " << pending_profiles_.front() << " m";
-    writer_.add_snapshot(label.str(), time, displacement, simulation_.solver().displacement());
+    snapshot(label.str());
     pending_profiles_.erase(pending_profiles_.begin());
   }
 }
@@ -75,9 +77,20 @@ void RunRecorder::finish(const std::string& label, bool relaxed) {
   writer_.run_attribute("largest_kinetic_to_internal_energy_ratio_time", largest_energy_ratio_time_);
   writer_.run_attribute("quasi_static_energy_ratio", quasi_static_energy_ratio);
   writer_.run_attribute("initial_energy", simulation_.solver().energies().initial);  // kinetic + internal at t = 0
-  writer_.add_snapshot(label, simulation_.solver().time(), simulation_.leading_end_displacement(),
-                       simulation_.solver().displacement());
+  snapshot(label);
+  writer_.write_summary(summary_.to_json());
   writer_.flush();
+}
+
+void RunRecorder::snapshot(const std::string& label) {
+  const double displacement = simulation_.leading_end_displacement();
+  const std::vector<double>& u = simulation_.solver().displacement();
+  summary_.observe_profile(writer_.add_snapshot(label, simulation_.solver().time(), displacement, u), displacement, u);
+}
+
+void RunRecorder::set_initial_interface_forces(const std::vector<double>& forces) {
+  writer_.write_initial_interface_forces(forces);
+  summary_.set_initial_interface_forces(forces);
 }
 
 std::string progress_line(std::size_t step, std::size_t n_steps, double time, double end_time,

@@ -11,6 +11,7 @@ set(fe_tests
   test_energy
   test_standalone_run
   test_deferred_step
+  test_pullout_summary
 )
 foreach(name ${fe_tests})
   add_executable(fe_${name} ${name}.cpp)

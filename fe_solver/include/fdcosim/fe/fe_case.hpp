@@ -12,8 +12,10 @@
 // [fe.loads]                 axial_shear, end_force, self_weight, gravity, ramp_time
 // [fe.run]                   duration, relaxed_tolerance (standalone runs)
 // [fe.output]                gauge_distance, profiles_at, series_interval
+// [fe.asce]                  unit_weight, burial_depth, soil_friction_angle, interface_factor (eq. 15)
 #pragma once
 
+#include <fdcosim/fe/asce_axial_force.hpp>
 #include <fdcosim/fe/internal_force.hpp>
 #include <fdcosim/fe/material.hpp>
 #include <fdcosim/fe/pipe_model.hpp>
@@ -99,6 +101,7 @@ struct FeSettings {
   LoadSettings loads;
   RunSettings run;
   OutputSettings output;
+  AsceInputs asce;  // eq. 15 beside the peak in fe_summary.json
 };
 
 /// Reads and validates [fe]; every subsection is finished (unknown keys fail).

@@ -15,12 +15,17 @@
 //       lines: springline, upper_haunch, crown, springline_negative_y, invert, lower_haunch
 //   /fields/NNNN/displacement (N x 3, m), the snapshot of profile NNNN
 //   /run attributes: material, version, gauge_position, damping_coefficient, ...
+//   /summary: the run's pull-out numbers (pullout_summary.hpp), also in
+//       DIR/fe_summary.json: a JSON object is a group, a number or text an
+//       attribute (null, a location no node lies in, is NaN)
 // Samples are flushed to the file every few hundred and at close, so a run
 // that fails keeps what it wrote.
 #pragma once
 
 #include <fdcosim/fe/pipe_model.hpp>
 #include <fdcosim/fe/pipe_monitors.hpp>
+
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <memory>
@@ -47,11 +52,15 @@ class ResultsWriter {
   void run_attribute(const std::string& name, double value);
   void run_attribute(const std::string& name, const std::string& value);
   void add_sample(const SeriesSample& sample);
-  /// A profile snapshot (and the displacement field for ParaView).
-  void add_snapshot(const std::string& label, double time, double leading_end_displacement,
+  /// A profile snapshot (and the displacement field for ParaView); returns
+  /// its name, /profiles/NAME.
+  std::string add_snapshot(const std::string& label, double time, double leading_end_displacement,
                     const std::vector<double>& displacement);
   /// The soil's interface nodal forces before the pull (n_interface x 3).
   void write_initial_interface_forces(const std::vector<double>& forces);
+  /// /summary and DIR/fe_summary.json; once per run (the attributes are
+  /// created, not overwritten).
+  void write_summary(const nlohmann::ordered_json& summary);
   /// Writes pending samples and flushes the file.
   void flush();
 

@@ -1,10 +1,12 @@
 // Records a run into a ResultsWriter: time-series samples at a fixed
 // simulated-time interval, a profile snapshot each time the leading-end
 // displacement first reaches one of [fe.output] profiles_at, and a final
-// snapshot. Shared by the standalone and the coupled runs.
+// snapshot, and at the end the run's pull-out numbers (pullout_summary.hpp).
+// Shared by the standalone and the coupled runs.
 #pragma once
 
 #include <fdcosim/fe/pipe_simulation.hpp>
+#include <fdcosim/fe/pullout_summary.hpp>
 #include <fdcosim/fe/results_writer.hpp>
 
 namespace fdcosim::fe {
@@ -15,7 +17,11 @@ class RunRecorder {
 
   /// Call after every step (or coupling step).
   void record();
-  /// The last sample and a snapshot labelled `label`; flushes the file.
+  /// The soil's interface nodal forces before the pull (coupled runs): the
+  /// initial pressures of the summary.
+  void set_initial_interface_forces(const std::vector<double>& forces);
+  /// The last sample, a snapshot labelled `label` and the summary; flushes
+  /// the file.
   /// Warns (stdout) if the run was mass-scaled and its energy ratio passed
   /// quasi_static_energy_ratio, unless it `relaxed` to a static state (which
   /// does not depend on the mass).
@@ -34,11 +40,13 @@ class RunRecorder {
 
  private:
   void sample();
+  void snapshot(const std::string& label);
 
   PipeSimulation& simulation_;
   ResultsWriter& writer_;
   double sample_interval_;
   double next_sample_time_ = 0.0;
+  PullOutSummary summary_;
   std::vector<double> pending_profiles_;  // displacements not reached yet, ascending
   double largest_energy_ratio_ = 0.0, largest_energy_ratio_time_ = 0.0;
 };
