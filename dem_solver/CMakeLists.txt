@@ -7,7 +7,7 @@
 file(GLOB FDCOSIM_DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(fdcosim_dem ${FDCOSIM_DEM_SOURCES})
 target_include_directories(fdcosim_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fdcosim_dem PUBLIC Eigen3::Eigen PRIVATE fdcosim_hdf5)
+target_link_libraries(fdcosim_dem PUBLIC Eigen3::Eigen PRIVATE fdcosim_hdf5 nlohmann_json::nlohmann_json)
 if(TARGET fdcosim_case)
   target_link_libraries(fdcosim_dem PUBLIC fdcosim_case)
 endif()

@@ -8,6 +8,7 @@
 #include "fdcosim/dem/particle_io.hpp"
 #include "fdcosim/dem/scenes.hpp"
 #include "fdcosim/dem/snapshot_schedule.hpp"
+#include "fdcosim/dem/soil_stress_summary.hpp"
 #include "fdcosim/dem/state_io.hpp"
 #include "fdcosim/dem/triaxial_case.hpp"
 #include "fdcosim/protocol/participant_link.hpp"
@@ -140,6 +141,7 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     SnapshotWriter snapshots(results / "snapshots");
     SnapshotSchedule snapshot_schedule(settings.snapshots_at);
     const LeadingEnd leading_end(start.vertex_coordinates);
+    SoilStressSummary soil_stress(interface_radius(start.vertex_coordinates));  // at the snapshots
     double leading_end_displacement = 0.0;
     bool walls_held = false;
     if (settings.front_opening_radius > 0.0)  // cut by attach_interface about the FE pipe's axis
@@ -221,6 +223,7 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
       if (const std::string reason = snapshot_schedule.after_step(leading_end_displacement);
           settings.snapshots && !reason.empty()) {
         snapshots.write(soil.simulation(), {reason, leading_end_displacement}, &soil.interface());
+        soil_stress.observe(soil.simulation(), reason, leading_end_displacement);
       }
       if (n % record_every == 0 || n + 1 == link.n_steps()) {
         const Vec3 f = soil.interface().total_force();
@@ -251,6 +254,8 @@ int run_coupled(const casefile::CaseFile& file, const SceneSettings& settings, c
     if (energy_series) energy_series->close();
     if (settings.snapshots) {
       snapshots.write(soil.simulation(), {"end", leading_end_displacement}, &soil.interface());
+      soil_stress.observe(soil.simulation(), "end", leading_end_displacement);
+      soil_stress.write(results / "dem_summary.json", results / "dem_interface.h5");
     }
     save_state(soil.simulation(), results / "dem_state.h5");
     return 0;

@@ -4,7 +4,7 @@ file(GLOB FDCOSIM_DEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 foreach(source ${FDCOSIM_DEM_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(dem_${name} ${source})
-  target_link_libraries(dem_${name} PRIVATE fdcosim_dem GTest::gtest GTest::gtest_main)
+  target_link_libraries(dem_${name} PRIVATE fdcosim_dem nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   # the library's private headers (the pair kernel's block, pair_lanes.hpp)
   target_include_directories(dem_${name} PRIVATE ${PROJECT_SOURCE_DIR}/dem_solver/src)
   gtest_discover_tests(dem_${name} TEST_PREFIX "dem." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS dem)
