@@ -2,15 +2,12 @@
 sand, after Weerasekara 2007), in SI units, for the reports to draw beside
 fdcosim's results. Each value names where it comes from.
 """
-import math
-
 # Table 3: initial pressure around the pipe (Pa): Hoeg (1968) and the paper's
-# three zones X = 0.5-1, 1.75-2.25 and 3-3.5 m.
+# three zones X = 0.5-1, 1.75-2.25 and 3-3.5 m (their extents and the
+# locations' angles are the FE's, fe_solver/include/fdcosim/fe/pullout_summary.hpp,
+# which computes the run's pressures).
 LOCATIONS = ["crown", "upper_haunch", "springline", "lower_haunch", "invert"]
-# Angle of each location measured from the crown, degrees (Figure 7a).
-LOCATION_ANGLE_FROM_CROWN_DEG = {"crown": 0.0, "upper_haunch": 45.0, "springline": 90.0,
-                                 "lower_haunch": 135.0, "invert": 180.0}
-ZONES = {"zone1": (0.5, 1.0), "zone2": (1.75, 2.25), "zone3": (3.0, 3.5)}
+ZONES = ["zone1", "zone2", "zone3"]
 HOEG_PA = {"crown": 5.24e3, "upper_haunch": 7.70e3, "springline": 10.16e3,
            "lower_haunch": 7.70e3, "invert": 5.24e3}
 PAPER_ZONES_PA = {
@@ -38,31 +35,7 @@ PAPER_MID_STRAIN_14MM = 1000e-6
 PAPER_PEAK_FORCE_PER_LENGTH = 1.68e3  # N/m
 PAPER_ASCE_FORCE_PER_LENGTH = 1.13e3  # N/m, eq. 15 for the test
 
-# Section 3: model and loading.
+# Section 3: the pipe (the report's default when a run does not record it).
 PIPE_OUTER_DIAMETER_M = 0.1143
-PIPE_WALL_M = 0.0103
-PIPE_LENGTH_M = 3.85
-BURIAL_DEPTH_TO_AXIS_M = 0.6        # pipe installed 0.6 m below the surface
-UNIT_WEIGHT = 16.0e3                # N/m^3, Table 1 (75 % relative density)
-SOIL_FRICTION_DEG = 45.0            # Table 1
-SURCHARGE_PA = 5.6e3                # 0.35 m of sand at 16 kN/m^3
-
-
-def asce_axial_force_per_length(unit_weight=UNIT_WEIGHT, depth=BURIAL_DEPTH_TO_AXIS_M,
-                                diameter=PIPE_OUTER_DIAMETER_M, soil_friction_deg=SOIL_FRICTION_DEG,
-                                interface_factor=0.6):
-    """Paper eq. 15 (ASCE 1984) per unit length:
-        F_A / L = gamma' H pi D (1 + K0)/2 tan(delta),
-    with K0 = 1 - sin(phi) (Jaky) and delta = f phi. The ASCE guideline gives
-    f = 0.6 for a smooth (polyethylene) coating; with Table 1's phi = 45 deg
-    this reproduces the paper's 1.13 kN/m. Returns (N/m, inputs dict)."""
-    k0 = 1.0 - math.sin(math.radians(soil_friction_deg))
-    delta_deg = interface_factor * soil_friction_deg
-    force = unit_weight * depth * math.pi * diameter * (1.0 + k0) / 2.0 * math.tan(math.radians(delta_deg))
-    return force, {"unit_weight_N_per_m3": unit_weight, "H_m": depth, "D_m": diameter, "K0": k0,
-                   "delta_deg": delta_deg, "interface_factor_f": interface_factor}
-
-
-if __name__ == "__main__":
-    f, inputs = asce_axial_force_per_length()
-    print("ASCE eq. 15: %.0f N/m with %s (paper: %.0f N/m)" % (f, inputs, PAPER_ASCE_FORCE_PER_LENGTH))
+# Eq. 15 (ASCE 1984) for the run's pipe is computed by the FE
+# (fe_solver/include/fdcosim/fe/asce_axial_force.hpp, [fe.asce]).

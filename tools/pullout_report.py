@@ -11,7 +11,12 @@ the pull speed (the quasi-static check), e.g.
     tools/pullout_report.py results/quick --compare results/quick_kondner
 
 Reads what the run wrote in RESULTS_DIR (see load_run below) and writes
-summary.json, report.md and plots/*.png there.
+summary.json, report.md and plots/*.png there. The numbers are the solvers':
+the FE's fe_summary.json (peak, eq. 15, Table 3's pressures, the front/mid
+strain ratio; fe_solver/include/fdcosim/fe/pullout_summary.hpp) and the
+DEM's dem_summary.json (the soil stress along the box;
+dem_solver/include/fdcosim/dem/soil_stress_summary.hpp), merged into
+summary.json with the numbers read from the other files of the run.
 """
 import argparse
 import json
@@ -25,16 +30,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import energy_balance  # noqa: E402
 import paper_reference as paper  # noqa: E402
 import shear_band  # noqa: E402
-import soil_stress  # noqa: E402
 
 import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-
-def peak_of(series):
-    """Index of the peak pull force."""
-    return int(np.argmax(series["force"]))
 
 
 def finish(fig, axes, out, legend_size=None):
@@ -88,7 +87,7 @@ def plot_profiles(profiles, out):
     for p in profiles:
         label = "U_x = %.1f mm" % (p["leading_displacement"] * 1e3)
         a.plot(p["x"], p["axial_displacement"] * 1e3, label=label)
-        b.plot(p["x"], p["axial_strain"] * 1e6, label=label)
+        b.plot(p["axial_strain_x"], p["axial_strain"] * 1e6, label=label)
     b.plot([profiles[-1]["x"].max()], [paper.PAPER_FRONT_STRAIN_14MM * 1e6], "s", label="paper front, 14 mm (Fig. 12)")
     b.plot([0.5 * profiles[-1]["x"].max()], [paper.PAPER_MID_STRAIN_14MM * 1e6], "D", label="paper mid, 14 mm (Fig. 12)")
     a.set_xlabel("x along the pipe (m)")
@@ -125,9 +124,9 @@ def plot_pressures(pressures, out):
     finish(fig, [ax], out, legend_size=8)
 
 
-def plot_force_per_length(series, pipe_length, out):
-    """Figure 14: pull-out force per unit length beside ASCE 1984 (eq. 15)."""
-    asce, inputs = paper.asce_axial_force_per_length()
+def plot_force_per_length(series, pipe_length, asce, out):
+    """Figure 14: pull-out force per unit length beside ASCE 1984 (eq. 15,
+    the FE's value for the run's pipe)."""
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ax.plot(series["displacement"] * 1e3, series["force"] / pipe_length / 1e3, label="fdcosim")
     ax.axhline(asce / 1e3, color="k", ls="--", label="ASCE 1984, eq. 15: %.2f kN/m" % (asce / 1e3))
@@ -136,12 +135,25 @@ def plot_force_per_length(series, pipe_length, out):
     ax.set_xlabel("leading-end displacement (mm)")
     ax.set_ylabel("pull-out force per length (kN/m)")
     finish(fig, [ax], out, legend_size=8)
-    return asce, inputs
 
 
 # ----------------------------------------------------------------- reading
 
 LINE_OF_LOCATION = {"crown": "crown", "springline": "springline", "invert": "invert"}
+
+
+def read_json(path, what):
+    """A solver's summary file; exits naming it when the run wrote none."""
+    try:
+        with open(path) as fh:
+            return json.load(fh)
+    except FileNotFoundError:
+        sys.exit("pullout_report: %s is missing (%s); a run of this version writes it at its end" % (path, what))
+
+
+def load_fe_summary(results):
+    """The FE's numbers of the run (fe_summary.json)."""
+    return read_json(os.path.join(results, "fe_summary.json"), "the FE's summary of the run")
 
 
 def load_run(results):
@@ -163,44 +175,11 @@ def load_run(results):
                 "x": crown["x"][()],
                 "axial_displacement": crown["ux"][()],
                 "axial_strain_x": crown["x_mid"][()],
-                "axial_strain": np.interp(crown["x"][()], crown["x_mid"][()], crown["axial_strain"][()]),
+                "axial_strain": crown["axial_strain"][()],
                 "transverse": {line: g[line]["uy"][()] for line in
                                ("crown", "springline", "invert", "springline_negative_y") if line in g},
             })
-        pressures = None
-        if "interface" in h5 and "initial_forces" in h5["interface"]:
-            pressures = initial_pressures(h5["mesh"]["points"][()], h5["interface"]["node_ids"][()],
-                                          h5["interface"]["quads"][()], h5["interface"]["initial_forces"][()])
-    return series, profiles, pressures, run
-
-
-def initial_pressures(points, node_ids, quads, forces):
-    """Table 3: the soil pressure at crown, haunches, springline and invert,
-    per zone, from the interface nodal forces at the start of the pull: the
-    inward normal force at a node over the node's tributary area (a quarter
-    of each outer quad around it), averaged over the nodes of the location
-    (both sides for springline and haunches) whose x lies in the zone."""
-    xyz = points[node_ids]
-    axis_y = 0.5 * (xyz[:, 1].max() + xyz[:, 1].min())
-    axis_z = 0.5 * (xyz[:, 2].max() + xyz[:, 2].min())
-    area = np.zeros(len(node_ids))
-    for q in quads:
-        p = xyz[q]
-        a = 0.5 * np.linalg.norm(np.cross(p[2] - p[0], p[3] - p[1]))
-        area[q] += a / 4.0
-    dy, dz = xyz[:, 1] - axis_y, xyz[:, 2] - axis_z
-    radius = np.hypot(dy, dz)
-    inward = -np.stack([np.zeros_like(dy), dy / radius, dz / radius], axis=1)
-    pressure = np.einsum("ij,ij->i", forces, inward) / np.maximum(area, 1e-30)
-    angle_from_crown = np.degrees(np.arccos(np.clip(dz / radius, -1.0, 1.0)))
-    out = {}
-    for zone, (x0, x1) in paper.ZONES.items():
-        in_zone = (xyz[:, 0] >= x0) & (xyz[:, 0] <= x1)
-        out[zone] = {}
-        for location, angle in paper.LOCATION_ANGLE_FROM_CROWN_DEG.items():
-            at = in_zone & (np.abs(angle_from_crown - angle) < 5.0)
-            out[zone][location] = float(pressure[at].mean()) if at.any() else float("nan")
-    return out
+    return series, profiles, run
 
 
 # ----------------------------------------------------------------- soil
@@ -234,10 +213,6 @@ def load_snapshots(results):
                 "id": p["id"][()].astype(np.int64),
                 "displacement": p["displacement"][()].reshape(-1, 3) if "displacement" in p else None,
                 "normal_force": c["normal_force"][()],
-                # for the slab stresses (soil_stress.py); older snapshots may lack them
-                "contact_normal": c["normal"][()].reshape(-1, 3) if "normal" in c else None,
-                "shear_force": c["shear_force"][()].reshape(-1, 3) if "shear_force" in c else None,
-                "overlap": c["overlap"][()] if "overlap" in c else None,
             }
             snap["interface"] = h5["interface"]["position"][()].reshape(-1, 3) if "interface" in h5 else None
             snap["has_network_grid"] = "slots" in c
@@ -443,15 +418,15 @@ def soil_summary(start, at_14, u, pipe):
 
 
 def plot_slab_stresses(frames, pull_force, section, out):
-    """sigma_xx, sigma_yy, sigma_zz of the soil in slabs along the box
-    (soil_stress.py), before the pull (dashed) and pulled (solid), with the
-    pull force over the box section: what the frictionless box's front wall
-    must carry."""
+    """sigma_xx, sigma_yy, sigma_zz of the soil in slabs along the box (the
+    DEM's, slab_stress.hpp), before the pull (dashed) and pulled (solid), with
+    the pull force over the box section: what the frictionless box's front
+    wall must carry."""
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     colours = {"xx": "C3", "yy": "C0", "zz": "C2"}
     for label, stresses, style in frames:
         for name in ("xx", "yy", "zz"):
-            ax.plot(stresses["x_centre"], stresses[name] / 1e3, style, color=colours[name], marker="o", ms=3,
+            ax.plot(stresses["x_centre"], np.asarray(stresses[name]) / 1e3, style, color=colours[name], marker="o", ms=3,
                     label="σ_%s, %s" % (name, label))
     if pull_force is not None:
         ax.axhline(pull_force / section / 1e3, color="k", lw=0.8, ls=":",
@@ -462,28 +437,24 @@ def plot_slab_stresses(frames, pull_force, section, out):
     finish(fig, [ax], out, legend_size=7)
 
 
-def slab_stress_summary(start, at_14, series, pipe, plots):
-    """The slab stresses before the pull and at the snapshot, their plot and
-    report lines; None when the snapshots lack the contact vectors."""
-    if not soil_stress.has_contact_vectors(at_14):
+def slab_stress_summary(results, at_14, series, plots):
+    """The DEM's slab stresses before the pull and at the snapshot nearest
+    14 mm (dem_summary.json), their plot and report lines; None when the run
+    wrote none. The pull force over the box section, the reference line, is
+    the FE's pull force where the DEM's pulled state was taken."""
+    dem_summary = os.path.join(results, "dem_summary.json")
+    if not os.path.isfile(dem_summary):
         return [], None
-    lower, upper = soil_stress.box_of(at_14)
-    pulled = soil_stress.slab_stresses(at_14, lower, upper, pipe["radius"])
-    frames = []
-    before = None
-    if start is not None and soil_stress.has_contact_vectors(start):
-        before = soil_stress.slab_stresses(start, lower, upper, pipe["radius"])
-        frames.append(("before the pull", before, "--"))
+    summary = dict(read_json(dem_summary, "the DEM's summary of the run")["stress_along_box"])
+    pulled, before = summary["pulled"], summary.get("before_pull")
+    frames = [("before the pull", before, "--")] if before else []
     frames.append((snapshot_title(at_14), pulled, "-"))
-    force = float(np.interp(at_14["leading_end_displacement"], series["displacement"], series["force"]))
-    section = (upper[1] - lower[1]) * (upper[2] - lower[2])
+    force = float(np.interp(summary["pulled_leading_end_displacement_m"], series["displacement"], series["force"]))
+    section = summary["box_section_m2"]
+    summary["pull_force_over_section_Pa"] = force / section
     plot_slab_stresses(frames, force, section, os.path.join(plots, "soil_stress_along_box.png"))
-    as_lists = lambda st: {k: [float(v) for v in st[k]] for k in ("x_centre", "xx", "yy", "zz")}  # noqa: E731
-    summary = {"pulled": as_lists(pulled), "pull_force_over_section_Pa": force / section}
-    if before is not None:
-        summary["before_pull"] = as_lists(before)
     lines = ["Soil stress along the box (Love-Weber average of the grain contacts in 8 slabs of the whole "
-             "section less the pipe; `soil_stress.py`). The walls are frictionless, so only the front wall holds the soil "
+             "section less the pipe; the DEM's, `dem_summary.json`). The walls are frictionless, so only the front wall holds the soil "
              "against the pipe's drag: near the front σ_xx approaches the pull force over the box section. "
              "In the front slab at %s: σ_xx %.1f, σ_yy %.1f, σ_zz %.1f kPa%s; pull force / section %.1f kPa."
              % (snapshot_title(at_14), pulled["xx"][-1] / 1e3, pulled["yy"][-1] / 1e3, pulled["zz"][-1] / 1e3,
@@ -550,7 +521,7 @@ def write_soil_figures(results, run, plots, series):
                       if band["thickness_m"] is not None else "beyond the profile",
                       band["d50_m"] * 1e3), "",
                   "![shear band](plots/shear_band.png)", ""]
-    stress_lines, stresses = slab_stress_summary(start, at_14, series, pipe, plots)
+    stress_lines, stresses = slab_stress_summary(results, at_14, series, plots)
     lines += stress_lines
     if stresses:
         summary["stress_along_box"] = stresses
@@ -576,20 +547,19 @@ def write_soil_figures(results, run, plots, series):
 
 # ----------------------------------------------------------------- report
 
-def profile_near(profiles, displacement):
-    return min(profiles, key=lambda p: abs(p["leading_displacement"] - displacement))
+def peak_of(fe_summary):
+    """The peak pull force, the leading-end displacement and strain there (the FE's)."""
+    return {"force_N": fe_summary["peak_pull_force_N"], "displacement_m": fe_summary["leading_end_displacement_at_peak_m"],
+            "strain": fe_summary["leading_end_strain_at_peak"]}
 
 
 def load_comparison(results):
-    """Another run's FE series, labelled by its pipe material and pull speed."""
-    series, _, _, run = load_run(results)
+    """Another run's FE series and peak, labelled by its pipe material and pull speed."""
+    series, _, run = load_run(results)
     label = "%s: %s" % (os.path.basename(os.path.normpath(results)), run.get("material", "unknown").split()[0])
     if "pull_speed" in run:
         label += ", %.4g m/s" % float(run["pull_speed"])
-    i = peak_of(series)
-    return {"dir": results, "label": label, "series": series,
-            "peak": {"force_N": float(series["force"][i]), "displacement_m": float(series["displacement"][i]),
-                     "strain": float(series["strain"][i])}}
+    return {"dir": results, "label": label, "series": series, "peak": peak_of(load_fe_summary(results))}
 
 
 def dem_interface_series(results):
@@ -687,29 +657,23 @@ def expected_error_line(expected):
 
 
 def write_report(results, case_name, wall_time, compare=()):
-    series, profiles, pressures, run = load_run(results)
+    series, profiles, run = load_run(results)
+    fe = load_fe_summary(results)
     others = [load_comparison(d) for d in compare]
     plots = os.path.join(results, "plots")
     os.makedirs(plots, exist_ok=True)
-    length = float(run.get("length", paper.PIPE_LENGTH_M))
-    i = peak_of(series)
-    peak = {"force_N": float(series["force"][i]), "displacement_m": float(series["displacement"][i]),
-            "strain": float(series["strain"][i])}
+    length = float(run["length"])
+    peak = peak_of(fe)
+    asce = fe["asce_eq15_force_per_length_N_per_m"]
     plot_force_displacement(series, os.path.join(plots, "force_displacement.png"), others)
     plot_strain(series, os.path.join(plots, "strain.png"), others)
-    asce, asce_inputs = plot_force_per_length(series, length, os.path.join(plots, "force_per_length.png"))
-    summary = {
-        "case": case_name,
-        "peak_pull_force_N": peak["force_N"],
-        "leading_end_displacement_at_peak_m": peak["displacement_m"],
-        "leading_end_strain_at_peak": peak["strain"],
-        "peak_force_per_length_N_per_m": peak["force_N"] / length,
-        "asce_eq15_force_per_length_N_per_m": asce,
-        "asce_eq15_inputs": asce_inputs,
-        "final_leading_end_displacement_m": float(series["displacement"][-1]),
-        "wall_time_s": wall_time,
-        "pipe_material": run.get("material", "unknown"),
-    }
+    plot_force_per_length(series, length, asce, os.path.join(plots, "force_per_length.png"))
+    summary = {"case": case_name}
+    summary.update({k: fe[k] for k in ("peak_pull_force_N", "leading_end_displacement_at_peak_m",
+                                       "leading_end_strain_at_peak", "peak_force_per_length_N_per_m",
+                                       "asce_eq15_force_per_length_N_per_m", "asce_eq15_inputs",
+                                       "final_leading_end_displacement_m")})
+    summary.update({"wall_time_s": wall_time, "pipe_material": run.get("material", "unknown")})
     if "largest_kinetic_to_internal_energy_ratio" in run:  # the quasi-static check (fe.mass_scaling)
         summary["pipe_quasi_static"] = {
             "mass_scaling": float(run.get("mass_scaling", 1.0)),
@@ -721,20 +685,20 @@ def write_report(results, case_name, wall_time, compare=()):
                                 "leading_end_displacement_at_peak_m": o["peak"]["displacement_m"],
                                 "leading_end_strain_at_peak": o["peak"]["strain"],
                                 "peak_force_change": o["peak"]["force_N"] / peak["force_N"] - 1.0} for o in others]
+    # null in the FE's JSON: no node of the pipe in that zone (a short pipe)
+    pressures = {zone: {loc: float("nan") if p is None else p for loc, p in values.items()}
+                 for zone, values in fe.get("initial_pressures_Pa", {}).items()}
     if pressures:
         plot_pressures(pressures, os.path.join(plots, "initial_pressures.png"))
-        summary["initial_pressures_Pa"] = pressures
-    front_mid = None
+        summary["initial_pressures_Pa"] = fe["initial_pressures_Pa"]
+    front_mid = fe.get("front_to_mid_strain")
+    if front_mid:
+        summary["front_to_mid_strain"] = front_mid
     if profiles:
         plot_profiles(profiles, os.path.join(plots, "profiles.png"))
-        last = profile_near(profiles, paper.PAPER_PEAK_DISPLACEMENT_M)
-        plot_transverse(last, os.path.join(plots, "transverse.png"))
-        x, strain = last["x"], last["axial_strain"]
-        front = float(np.interp(x.max() - 0.1, x, strain))
-        mid = float(np.interp(0.5 * (x.min() + x.max()), x, strain))
-        front_mid = {"at_leading_displacement_m": last["leading_displacement"], "front_strain": front,
-                     "mid_strain": mid, "ratio": front / mid if mid else float("nan")}
-        summary["front_to_mid_strain"] = front_mid
+        # the profile of the FE's front/mid ratio, nearest 14 mm
+        drawn = [p for p in profiles if front_mid and p["label"] == front_mid["profile"]] or profiles[-1:]
+        plot_transverse(drawn[0], os.path.join(plots, "transverse.png"))
     soil_lines, soil = write_soil_figures(results, run, plots, series)
     if soil:
         summary["soil"] = soil
@@ -775,7 +739,8 @@ def write_report(results, case_name, wall_time, compare=()):
     if front_mid:
         lines.append("| front/mid strain ratio at %.0f mm | %.1f | | %.1f | |" % (
             front_mid["at_leading_displacement_m"] * 1e3,
-            paper.PAPER_FRONT_STRAIN_14MM / paper.PAPER_MID_STRAIN_14MM, front_mid["ratio"]))
+            paper.PAPER_FRONT_STRAIN_14MM / paper.PAPER_MID_STRAIN_14MM,
+            float("nan") if front_mid["ratio"] is None else front_mid["ratio"]))
     lines += ["", expected_error_line(expected)]
     if normal:
         lines += ["", "Normal force of the grains on the pipe (the sum over its contacts): %.2f kN when the pull "

@@ -28,7 +28,7 @@ coupler, the FE and the DEM process, checked against physical invariants:
    keeps at least 90 % of its contacts (the damping that stops it ringing).
 7. The report's --compare draws another run beside this one: the identical
    rerun compares at exactly 0 % difference of the peak force.
-8. The report's soil stress along the box (tools/soil_stress.py) holds the
+8. The DEM's soil stress along the box (dem_summary.json, in the report) holds the
    vertical equilibrium before the pull: the mean sigma_zz of the slabs is
    within 30 % of the surcharge plus half the soil's weight per area.
 9. The coupled energy balance closes (tools/energy_balance.py): the work of
