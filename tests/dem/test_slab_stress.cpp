@@ -44,8 +44,9 @@ TEST(SlabStress, HandMadeContactsGiveTheirSumOverTheSlabVolume) {
   EXPECT_THROW(slab_stresses(contacts, lower, upper, 0.1, 0), std::invalid_argument);
 }
 
-// A row of four 10 mm grains along x at y = z = 0.05, each 1 % of the
-// radius into the next, no gravity.
+// A row of four 10 mm grains along x at y = z = 0.05, each `overlap` into
+// the next, no gravity, and a step of 1 ns: in it the 150 N contact forces
+// move the 11 g grains by F / m dt^2 ~ 1e-14 m, 1e-10 of the overlap.
 Simulation pressed_row(double overlap) {
   MaterialTable materials = testing::soil_and_wall(PairProperties{}, PairProperties{});
   ParticleStore p;
@@ -54,15 +55,15 @@ Simulation pressed_row(double overlap) {
   SimulationSettings settings;
   settings.threads = 1;
   settings.integrator.gravity = Vec3::Zero();
+  settings.timestep = 1e-9;
   return Simulation(std::move(p), std::move(materials), settings);
 }
 
 TEST(SlabStress, ARowOfPressedGrainsCarriesItsContactForcesAlongX) {
   // Each contact: F_N = K_N delta with K_N = (2 E r)/2 = E r (eq. 3-4), the
   // branch 2 r - delta along x, no shear in the first step: f l =
-  // (E r delta (2 r - delta), 0, 0). The forces are those of the step's
-  // start, the positions moved by less than F / m dt^2 ~ 1e-9 m since, so
-  // the centres and the extent to 1e-8 m.
+  // (E r delta (2 r - delta), 0, 0), to the 1e-10 the step moved the
+  // grains (1e-9); the centres and the extent to 1e-12 m.
   const double r = 0.01, delta = 1e-4, young = 150e6;
   Simulation sim = pressed_row(delta);
   sim.step();
@@ -77,11 +78,11 @@ TEST(SlabStress, ARowOfPressedGrainsCarriesItsContactForcesAlongX) {
     centres.push_back(c.centre_x);
   }
   std::sort(centres.begin(), centres.end());
-  for (int k = 0; k < 3; ++k) EXPECT_NEAR(centres[k], 0.05 + (k + 0.5) * (2.0 * r - delta), 1e-8);
-  EXPECT_NEAR(state.lower.x(), 0.05 - r, 1e-8);
-  EXPECT_NEAR(state.upper.x(), 0.05 + 3.0 * (2.0 * r - delta) + r, 1e-8);
-  EXPECT_NEAR(state.lower.y(), 0.05 - r, 1e-8);
-  EXPECT_NEAR(state.upper.z(), 0.05 + r, 1e-8);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(centres[k], 0.05 + (k + 0.5) * (2.0 * r - delta), 1e-12);
+  EXPECT_NEAR(state.lower.x(), 0.05 - r, 1e-12);
+  EXPECT_NEAR(state.upper.x(), 0.05 + 3.0 * (2.0 * r - delta) + r, 1e-12);
+  EXPECT_NEAR(state.lower.y(), 0.05 - r, 1e-12);
+  EXPECT_NEAR(state.upper.z(), 0.05 + r, 1e-12);
   // Three slabs of the row's length, one contact in each: sigma_xx =
   // f l / (slab length x (2 r)^2), sigma_yy = sigma_zz = 0.
   const SlabStresses s = slab_stresses(state.contacts, state.lower, state.upper, 0.0, 3);
