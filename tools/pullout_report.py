@@ -702,7 +702,7 @@ def write_report(results, case_name, wall_time, compare=()):
     soil_lines, soil = write_soil_figures(results, run, plots, series)
     if soil:
         summary["soil"] = soil
-    normal = pipe_normal_force(results, float(series["time"][i]))
+    normal = pipe_normal_force(results, fe["time_at_peak_s"])
     if normal:
         summary["normal_force_on_pipe_N"] = normal
     expected = expected_error_of(results)

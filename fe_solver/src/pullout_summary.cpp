@@ -101,8 +101,10 @@ FrontMidStrain front_mid_strain(const std::vector<double>& node_x, const std::ve
 
 PullOutSummary::PullOutSummary(const PipeModel& model, const AsceInputs& asce) : model_(model), asce_(asce) {}
 
-void PullOutSummary::observe_sample(double leading_end_displacement, double pull_force, double gauge_strain) {
+void PullOutSummary::observe_sample(double time, double leading_end_displacement, double pull_force,
+                                    double gauge_strain) {
   if (n_samples_ == 0 || pull_force > peak_force_) {
+    peak_time_ = time;
     peak_force_ = pull_force;
     peak_displacement_ = leading_end_displacement;
     peak_strain_ = gauge_strain;
@@ -133,6 +135,7 @@ nlohmann::ordered_json PullOutSummary::to_json() const {
     out["peak_pull_force_N"] = peak_force_;
     out["leading_end_displacement_at_peak_m"] = peak_displacement_;
     out["leading_end_strain_at_peak"] = peak_strain_;
+    out["time_at_peak_s"] = peak_time_;
     out["peak_force_per_length_N_per_m"] = peak_force_ / length;
     out["asce_eq15_force_per_length_N_per_m"] = asce.force_per_length;
     out["asce_eq15_inputs"] = {{"unit_weight_N_per_m3", asce_.unit_weight},

@@ -39,7 +39,8 @@ void RunRecorder::sample() {
                       simulation_.gauge_strain(), energies.kinetic, energies.internal,
                       simulation_.relative_out_of_balance(), solver.time_step(),
                       energies.applied_work - energies.load_work, energies.load_work, energies.damping_loss});
-  summary_.observe_sample(simulation_.leading_end_displacement(), simulation_.pull_force(), simulation_.gauge_strain());
+  summary_.observe_sample(solver.time(), simulation_.leading_end_displacement(), simulation_.pull_force(),
+                          simulation_.gauge_strain());
   if (simulation_.loading().applied_fraction(solver.time()) < 0.1 || !(energies.internal > 0.0)) return;
   const double ratio = energies.kinetic / energies.internal;
   if (ratio > largest_energy_ratio_) {

@@ -168,10 +168,10 @@ TEST(PullOutSummary, PeakPerLengthAndTheProfileNearestFourteenMillimetres) {
   const PipeModel model = build_pipe_model(paper_pipe(), 940.0);
   PullOutSummary summary(model, AsceInputs{});
   // Samples: the peak is the first of the largest force.
-  summary.observe_sample(0.000, 0.0, 0.0);
-  summary.observe_sample(0.012, 6.4e3, 3.7e-3);
-  summary.observe_sample(0.013, 6.4e3, 3.8e-3);
-  summary.observe_sample(0.015, 6.1e3, 3.5e-3);
+  summary.observe_sample(0.0, 0.000, 0.0, 0.0);
+  summary.observe_sample(1.2, 0.012, 6.4e3, 3.7e-3);
+  summary.observe_sample(1.3, 0.013, 6.4e3, 3.8e-3);
+  summary.observe_sample(1.5, 0.015, 6.1e3, 3.5e-3);
   // Profiles of u_x = c (a x + b x^2 / 2) at 10 and 14.2 mm of pull (c
   // differs so the chosen one shows); the 14.2 mm one is nearest 14 mm.
   const double a = 1e-3, b = 5e-4;
@@ -190,6 +190,7 @@ TEST(PullOutSummary, PeakPerLengthAndTheProfileNearestFourteenMillimetres) {
   EXPECT_EQ(json["peak_pull_force_N"].get<double>(), 6.4e3);
   EXPECT_EQ(json["leading_end_displacement_at_peak_m"].get<double>(), 0.012);
   EXPECT_EQ(json["leading_end_strain_at_peak"].get<double>(), 3.7e-3);
+  EXPECT_EQ(json["time_at_peak_s"].get<double>(), 1.2);
   EXPECT_NEAR(json["peak_force_per_length_N_per_m"].get<double>(), 6.4e3 / 3.85, 1e-9);
   EXPECT_EQ(json["final_leading_end_displacement_m"].get<double>(), 0.015);
   EXPECT_EQ(json["asce_eq15_inputs"]["D_m"].get<double>(), 0.1143);

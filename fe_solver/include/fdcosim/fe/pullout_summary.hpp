@@ -5,7 +5,8 @@
 //   initial_pressures_Pa       the soil pressure on the pipe before the pull
 //                              per zone and location (paper Table 3)
 //   peak_pull_force_N, ...     the peak of the pull force, the leading-end
-//                              displacement and strain there (Figures 8-10)
+//                              displacement and strain there (Figures 8-10),
+//                              and its time
 //   peak_force_per_length_N_per_m, asce_eq15_force_per_length_N_per_m,
 //   asce_eq15_inputs           the peak per unit length beside the ASCE
 //                              1984 axial soil force (eq. 15, Figure 14)
@@ -83,7 +84,7 @@ class PullOutSummary {
   PullOutSummary(const PipeModel& model, const AsceInputs& asce);
 
   /// One time-series sample (the peak is the first sample of largest force).
-  void observe_sample(double leading_end_displacement, double pull_force, double gauge_strain);
+  void observe_sample(double time, double leading_end_displacement, double pull_force, double gauge_strain);
   /// A profile snapshot written as fe.h5 /profiles/`profile` at displacement u.
   void observe_profile(const std::string& profile, double leading_end_displacement, const std::vector<double>& u);
   /// The soil's interface nodal forces before the pull (coupled runs).
@@ -95,7 +96,8 @@ class PullOutSummary {
   const PipeModel& model_;
   AsceInputs asce_;
   std::size_t n_samples_ = 0;
-  double peak_force_ = 0.0, peak_displacement_ = 0.0, peak_strain_ = 0.0, final_displacement_ = 0.0;
+  double peak_time_ = 0.0, peak_force_ = 0.0, peak_displacement_ = 0.0, peak_strain_ = 0.0;
+  double final_displacement_ = 0.0;
   std::vector<double> initial_forces_;
   struct StrainProfile {
     std::string profile;
