@@ -4,13 +4,17 @@
 // pull has stopped and the pipe has relaxed: pull force = tau P L within
 // 1 % (equilibrium of the relaxed pipe). Profile snapshots are written when
 // the leading end first reaches each requested displacement: within one
-// step of pull (speed x dt, here < 1e-6 m) past it.
+// step of pull (speed x dt, here < 1e-6 m) past it. The run's summary
+// (fe_summary.json and /summary) holds the series' own peak and last
+// displacement, the same numbers in both files.
 #include <fdcosim/fe/fe_runs.hpp>
 
 #include "h5_read.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -60,6 +64,18 @@ profiles_at = [0.0005, 0.001]
   EXPECT_NEAR(read_attribute(file, "/profiles/0001", "leading_end_displacement"), 0.001, 1e-6);
   EXPECT_GT(H5Lexists(file, "/profiles/0002/crown/axial_strain", H5P_DEFAULT), 0);  // the final snapshot
   EXPECT_GT(H5Lexists(file, "/fields/0002/displacement", H5P_DEFAULT), 0);
+  std::ifstream json_file(folder / "out" / "fe_summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(json_file);
+  const std::vector<double> force = testing::read_dataset(file, "/series/pull_force");
+  EXPECT_EQ(summary.at("peak_pull_force_N").get<double>(), *std::max_element(force.begin(), force.end()));
+  EXPECT_EQ(summary.at("final_leading_end_displacement_m").get<double>(),
+            testing::read_dataset(file, "/series/leading_end_displacement").back());
+  EXPECT_EQ(summary.at("peak_force_per_length_N_per_m").get<double>(), summary.at("peak_pull_force_N").get<double>() / 0.5);
+  for (const char* key : {"peak_pull_force_N", "asce_eq15_force_per_length_N_per_m", "time_at_peak_s"})
+    EXPECT_EQ(read_attribute(file, "/summary", key), summary.at(key).get<double>()) << key;
+  EXPECT_EQ(read_attribute(file, "/summary/front_to_mid_strain", "ratio"),
+            summary.at("front_to_mid_strain").at("ratio").get<double>());
+  EXPECT_FALSE(summary.contains("initial_pressures_Pa"));  // a standalone run has no soil
   H5Fclose(file);
   std::filesystem::remove_all(folder);
 }
