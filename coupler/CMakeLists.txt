@@ -42,7 +42,7 @@ if(NOT FDCOSIM_PYTHON)
   find_program(FDCOSIM_PYTHON python3 REQUIRED)
 endif()
 target_compile_definitions(fdcosim_launcher PRIVATE FDCOSIM_PYTHON="${FDCOSIM_PYTHON}")
-foreach(script pullout_report.py plot_triaxial.py paper_reference.py energy_balance.py shear_band.py soil_stress.py study.py study_analysis.py calibrate_interface.py)
+foreach(script pullout_report.py plot_triaxial.py paper_reference.py energy_balance.py shear_band.py study.py study_analysis.py calibrate_interface.py)
   configure_file(${PROJECT_SOURCE_DIR}/tools/${script} ${CMAKE_BINARY_DIR}/share/fdcosim/${script} COPYONLY)
 endforeach()
 

@@ -4,8 +4,9 @@
 // rigid pipe standing in for the FE pipe) into DIR/packing. The interface
 // triangles come from the coupler (coupled.hpp); each coupling step the
 // soil receives the pipe's surface positions and sends back its forces
-// (eq. 12-13). Writes dem_interface.csv/.h5, dem_energy.csv/.h5, snapshots
-// and dem_state.h5 (cases/pullout_quick/README.md).
+// (eq. 12-13). Writes dem_interface.csv/.h5, dem_energy.csv/.h5, snapshots,
+// dem_summary.json (the soil stress per slab) and dem_state.h5
+// (cases/pullout_quick/README.md).
 #include "scene_list.hpp"
 
 #include "fdcosim/dem/scenes/coupled.hpp"
@@ -13,6 +14,7 @@
 #include "fdcosim/dem/io/particle_io.hpp"
 #include "fdcosim/dem/scenes/box_scenes.hpp"
 #include "fdcosim/dem/scenes/snapshot_schedule.hpp"
+#include "fdcosim/dem/scenes/soil_stress_summary.hpp"
 #include "fdcosim/dem/io/state_io.hpp"
 #include "fdcosim/protocol/participant_link.hpp"
 
@@ -96,6 +98,7 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
     SnapshotWriter snapshots(results / "snapshots");
     SnapshotSchedule snapshot_schedule(settings.snapshots_at);
     const LeadingEnd leading_end(start.vertex_coordinates);
+    SoilStressSummary soil_stress(interface_radius(start.vertex_coordinates));  // at the snapshots
     double leading_end_displacement = 0.0;
     bool walls_held = false;
     if (settings.front_opening_radius > 0.0)  // cut by attach_interface about the FE pipe's axis
@@ -177,6 +180,7 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
       if (const std::string reason = snapshot_schedule.after_step(leading_end_displacement);
           settings.snapshots && !reason.empty()) {
         snapshots.write(soil.simulation(), {reason, leading_end_displacement}, &soil.interface());
+        soil_stress.observe(soil.simulation(), reason, leading_end_displacement);
       }
       if (n % record_every == 0 || n + 1 == link.n_steps()) {
         const Vec3 f = soil.interface().total_force();
@@ -207,6 +211,8 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
     if (energy_series) energy_series->close();
     if (settings.snapshots) {
       snapshots.write(soil.simulation(), {"end", leading_end_displacement}, &soil.interface());
+      soil_stress.observe(soil.simulation(), "end", leading_end_displacement);
+      soil_stress.write(results / "dem_summary.json", results / "dem_interface.h5");
     }
     save_state(soil.simulation(), results / "dem_state.h5");
     return 0;
