@@ -22,6 +22,10 @@
 
 #include "fdcosim/protocol/messages.hpp"
 
+namespace fdcosim::common {
+class Hdf5File;
+}
+
 namespace fdcosim::coupler {
 
 struct TraceRunInfo {
@@ -56,7 +60,7 @@ class TraceWriter {
 
  private:
   struct Stream;
-  std::int64_t file_;
+  std::unique_ptr<common::Hdf5File> file_;
   std::map<std::string, std::unique_ptr<Stream>> streams_;
   std::vector<TraceDtChange> dt_changes_;
 };
@@ -79,7 +83,7 @@ class TraceReader {
                              double* time = nullptr) const;
 
  private:
-  std::int64_t file_;
+  std::unique_ptr<common::Hdf5File> file_;
 };
 
 }  // namespace fdcosim::coupler
