@@ -13,6 +13,7 @@ packages=(
   libhdf5-dev             # every output file, traces, saved states
   libgtest-dev            # the test suite
   libtomlplusplus-dev     # case files (TOML)
+  nlohmann-json3-dev      # the DEM's summary.json (JSON, header only)
   python3 python3-numpy python3-matplotlib python3-h5py  # tools/: plots, reports
 )
 if [[ "${1:-}" == "--bench" ]]; then

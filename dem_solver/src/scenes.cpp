@@ -6,6 +6,8 @@
 #include "fdcosim/dem/state_io.hpp"
 #include "fdcosim/dem/triaxial_case.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,6 +15,7 @@
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 
 namespace fdcosim::dem {
 
@@ -114,52 +117,38 @@ std::string describe(const StageReport& r) {
   return line.str();
 }
 
-// A flat JSON object of numbers and strings.
-class JsonObject {
- public:
-  void number(const std::string& key, double value) {
-    std::ostringstream s;
-    s << std::setprecision(10) << value;
-    items_.push_back("\"" + key + "\": " + (std::isfinite(value) ? s.str() : "null"));
-  }
-  void text(const std::string& key, const std::string& value) {
-    items_.push_back("\"" + key + "\": \"" + value + "\"");
-  }
-  void write(const std::filesystem::path& path) const {
-    std::ofstream out(path);
-    out << "{\n";
-    for (std::size_t k = 0; k < items_.size(); ++k) out << "  " << items_[k] << (k + 1 < items_.size() ? ",\n" : "\n");
-    out << "}\n";
-  }
-
- private:
-  std::vector<std::string> items_;
-};
+// summary.json: the keys in the order they were set; a value that is not
+// finite is written as null.
+void write_summary(const nlohmann::ordered_json& summary, const std::filesystem::path& path) {
+  std::ofstream out(path);
+  out << summary.dump(2) << "\n";
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-void summarise_state(JsonObject& json, Simulation& simulation, BoxScene& box) {
-  json.number("particles", double(simulation.particles().size()));
-  json.number("porosity", box.porosity(simulation));
+void summarise_state(nlohmann::ordered_json& json, Simulation& simulation, BoxScene& box) {
+  json["particles"] = simulation.particles().size();
+  json["porosity"] = box.porosity(simulation);
   const Eigen::Matrix3d stress = contact_stress(simulation, box.container_volume());
-  json.number("mean_stress_pa", stress.trace() / 3.0);
-  json.number("vertical_stress_pa", stress(2, 2));
-  json.number("top_stress_pa", box.top_stress());
-  json.number("bottom_stress_pa", box.bottom_stress());
-  json.number("box_height_m", box.box().upper[2] - box.box().lower[2]);
+  json["mean_stress_pa"] = stress.trace() / 3.0;
+  json["vertical_stress_pa"] = stress(2, 2);
+  json["top_stress_pa"] = box.top_stress();
+  json["bottom_stress_pa"] = box.bottom_stress();
+  json["box_height_m"] = box.box().upper[2] - box.box().lower[2];
 }
 
 int run_deposition(const SceneSettings& s, const std::filesystem::path& out) {
   const auto start = std::chrono::steady_clock::now();
   SceneModel model = generate_scene_packing(s, out, [](const std::string& line) { std::cout << line << std::endl; });
   if (s.snapshots) SnapshotWriter(out / "snapshots").write(*model.simulation);
-  JsonObject json;
-  json.text("scene", "deposition");
+  nlohmann::ordered_json json;
+  json["scene"] = "deposition";
   summarise_state(json, *model.simulation, *model.box);
-  json.number("wall_time_s", seconds_since(start));
-  json.write(out / "summary.json");
+  json["wall_time_s"] = seconds_since(start);
+  write_summary(json, out / "summary.json");
   std::cout << "deposition done: " << model.simulation->particles().size() << " particles, porosity "
             << model.box->porosity(*model.simulation) << ", results in " << out.string() << std::endl;
   return 0;
@@ -218,16 +207,16 @@ int run_rigid_pipe(const SceneSettings& s, const std::filesystem::path& out) {
   }
   series.close();
   if (s.snapshots) snapshots.write(simulation);
-  JsonObject json;
-  json.text("scene", "rigid_pipe");
-  json.number("peak_pull_force_n", peak);
-  json.number("displacement_at_peak_m", peak_displacement);
-  json.number("pull_speed_m_per_s", s.pull_speed);
-  json.number("pipe_contacts", double(pipe.n_contacts()));
-  json.number("tunnelled", double(pipe.n_tunnelled()));
+  nlohmann::ordered_json json;
+  json["scene"] = "rigid_pipe";
+  json["peak_pull_force_n"] = peak;
+  json["displacement_at_peak_m"] = peak_displacement;
+  json["pull_speed_m_per_s"] = s.pull_speed;
+  json["pipe_contacts"] = pipe.n_contacts();
+  json["tunnelled"] = pipe.n_tunnelled();
   summarise_state(json, simulation, *model.box);
-  json.number("wall_time_s", seconds_since(start));
-  json.write(out / "summary.json");
+  json["wall_time_s"] = seconds_since(start);
+  write_summary(json, out / "summary.json");
   std::cout << "rigid pipe done: peak pull force " << peak << " N at " << peak_displacement * 1e3
             << " mm; results in " << out.string() << std::endl;
   return 0;

@@ -2,11 +2,11 @@
 
 #include "fdcosim/dem/hdf5_file.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 namespace fdcosim::dem {
@@ -66,13 +66,6 @@ void write_samples(Hdf5File& file, const std::string& group, const std::vector<T
   file.write(group + "/unbalanced_force", column(samples, [](const TriaxialSample& x) { return x.unbalanced_force; }));
 }
 
-std::string number(double value) {
-  if (!std::isfinite(value)) return "null";
-  char text[64];
-  std::snprintf(text, sizeof text, "%.10g", value);
-  return text;
-}
-
 }  // namespace
 
 double wall_contact_stress_mismatch(const TriaxialResult& result) {
@@ -114,71 +107,66 @@ double stress_balance_residual(const TriaxialResult& result) {
 
 std::string triaxial_summary_json(const TriaxialResult& r, const TriaxialSettings& s) {
   const MacroProperties& p = r.properties;
-  std::ostringstream j;
-  j << "{\n";
-  auto field = [&](const char* key, const std::string& value, bool last = false) {
-    j << "  \"" << key << "\": " << value << (last ? "\n" : ",\n");
-  };
-  field("scene", "\"triaxial\"");
-  field("peak_friction_angle_deg", number(p.peak_friction_angle_deg));
-  field("residual_friction_angle_deg", number(p.residual_friction_angle_deg));
-  field("youngs_modulus_Pa", number(p.youngs_modulus));
-  field("poisson_ratio", number(p.poisson_ratio));
-  field("dilation_angle_deg", number(p.dilation_angle_deg));
-  field("axial_strain_at_peak", number(p.axial_strain_at_peak));
-  field("peak_deviator_stress_Pa", number(p.peak_deviator_stress));
-  field("wall_time_s", number(r.wall_time));
-  field("n_particles", std::to_string(r.n_particles));
-  field("d50_m", number(r.d50));
-  field("cell_size_m", "[" + number(r.initial_cell_size.x()) + ", " + number(r.initial_cell_size.y()) + ", " +
-                           number(r.initial_cell_size.z()) + "]");
-  field("porosity_before_shear", number(r.initial_porosity));
-  field("interior_porosity_before_shear", number(r.initial_inner_porosity));
-  field("porosity_wall_margin_d50", number(s.porosity_wall_margin));
-  field("compaction_friction_deg", number(r.compaction_friction_deg));
-  field("compaction_rounds", std::to_string(r.compaction_rounds));
-  field("confining_stress_Pa", number(s.confining_stress));
-  field("axial_strain_rate_per_s", number(s.axial_strain_rate));
-  field("final_axial_strain", number(r.shear.empty() ? 0.0 : r.shear.back().axial_strain));
-  field("timestep_s", number(r.timestep));
-  field("isotropic_stress_error", number(r.isotropic_error));
-  field("lateral_stress_error", number(r.lateral_stress_error));
-  field("lateral_wall_stress_error", number(r.lateral_wall_error));
-  field("wall_vs_contact_stress_error", number(wall_contact_stress_mismatch(r)));
+  // ordered_json: the keys in the order below. A value that is not finite
+  // (a property the run could not measure) is written as null.
+  nlohmann::ordered_json j;
+  auto triple = [](double x, double y, double z) { return nlohmann::ordered_json::array({x, y, z}); };
+  j["scene"] = "triaxial";
+  j["peak_friction_angle_deg"] = p.peak_friction_angle_deg;
+  j["residual_friction_angle_deg"] = p.residual_friction_angle_deg;
+  j["youngs_modulus_Pa"] = p.youngs_modulus;
+  j["poisson_ratio"] = p.poisson_ratio;
+  j["dilation_angle_deg"] = p.dilation_angle_deg;
+  j["axial_strain_at_peak"] = p.axial_strain_at_peak;
+  j["peak_deviator_stress_Pa"] = p.peak_deviator_stress;
+  j["wall_time_s"] = r.wall_time;
+  j["n_particles"] = r.n_particles;
+  j["d50_m"] = r.d50;
+  j["cell_size_m"] = triple(r.initial_cell_size.x(), r.initial_cell_size.y(), r.initial_cell_size.z());
+  j["porosity_before_shear"] = r.initial_porosity;
+  j["interior_porosity_before_shear"] = r.initial_inner_porosity;
+  j["porosity_wall_margin_d50"] = s.porosity_wall_margin;
+  j["compaction_friction_deg"] = r.compaction_friction_deg;
+  j["compaction_rounds"] = r.compaction_rounds;
+  j["confining_stress_Pa"] = s.confining_stress;
+  j["axial_strain_rate_per_s"] = s.axial_strain_rate;
+  j["final_axial_strain"] = r.shear.empty() ? 0.0 : r.shear.back().axial_strain;
+  j["timestep_s"] = r.timestep;
+  j["isotropic_stress_error"] = r.isotropic_error;
+  j["lateral_stress_error"] = r.lateral_stress_error;
+  j["lateral_wall_stress_error"] = r.lateral_wall_error;
+  j["wall_vs_contact_stress_error"] = wall_contact_stress_mismatch(r);
   const Eigen::Vector3d offset = wall_contact_stress_offset(r);
-  field("wall_vs_contact_stress_mean_offset",
-        "[" + number(offset.x()) + ", " + number(offset.y()) + ", " + number(offset.z()) + "]");
-  field("unbalanced_stress_share", number(unbalanced_stress_share(r)));
-  field("stress_balance_residual", number(stress_balance_residual(r)));
+  j["wall_vs_contact_stress_mean_offset"] = triple(offset.x(), offset.y(), offset.z());
+  j["unbalanced_stress_share"] = unbalanced_stress_share(r);
+  j["stress_balance_residual"] = stress_balance_residual(r);
   if (s.rest_after_shear) {
-    field("rest_after_shear_reached", r.rest_reached ? "true" : "false");
-    field("rest_after_shear_axial_strain", number(r.rest.axial_strain));
-    field("rest_after_shear_unbalanced_force", number(r.rest.unbalanced_force));
-    field("rest_after_shear_wall_stress_Pa", "[" + number(axis_wall_stress(r.rest, 0)) + ", " +
-                                                 number(axis_wall_stress(r.rest, 1)) + ", " +
-                                                 number(axis_wall_stress(r.rest, 2)) + "]");
-    field("rest_after_shear_love_weber_stress_Pa", "[" + number(r.rest.contact_stress(0, 0)) + ", " +
-                                                       number(r.rest.contact_stress(1, 1)) + ", " +
-                                                       number(r.rest.contact_stress(2, 2)) + "]");
-    field("static_wall_vs_contact_stress_error", number(static_wall_contact_stress_mismatch(r)));
+    j["rest_after_shear_reached"] = r.rest_reached;
+    j["rest_after_shear_axial_strain"] = r.rest.axial_strain;
+    j["rest_after_shear_unbalanced_force"] = r.rest.unbalanced_force;
+    j["rest_after_shear_wall_stress_Pa"] =
+        triple(axis_wall_stress(r.rest, 0), axis_wall_stress(r.rest, 1), axis_wall_stress(r.rest, 2));
+    j["rest_after_shear_love_weber_stress_Pa"] =
+        triple(r.rest.contact_stress(0, 0), r.rest.contact_stress(1, 1), r.rest.contact_stress(2, 2));
+    j["static_wall_vs_contact_stress_error"] = static_wall_contact_stress_mismatch(r);
   }
-  field("micro_parameters",
-        "{\"particle_modulus_Pa\": " + number(s.soil.particle_modulus) + ", \"stiffness_ratio\": " +
-            number(s.soil.stiffness_ratio) + ", \"friction_angle_deg\": " + number(s.soil.friction_angle_deg) +
-            ", \"rolling_coefficient\": " + number(s.soil.rolling_coefficient) + ", \"rolling_limit\": " +
-            number(s.soil.rolling_limit) + ", \"density\": " + number(s.soil.density) + "}");
-  std::string stages = "[";
-  for (std::size_t i = 0; i < r.stages.size(); ++i) {
-    const TriaxialStageReport& st = r.stages[i];
-    stages += std::string(i ? ", " : "") + "{\"stage\": \"" + st.name + "\", \"steps\": " + std::to_string(st.steps) +
-              ", \"porosity\": " + number(st.porosity) + ", \"mean_wall_stress_Pa\": " + number(st.mean_stress) +
-              ", \"wall_time_s\": " + number(st.wall_time) + "}";
+  j["micro_parameters"] = {{"particle_modulus_Pa", s.soil.particle_modulus},
+                           {"stiffness_ratio", s.soil.stiffness_ratio},
+                           {"friction_angle_deg", s.soil.friction_angle_deg},
+                           {"rolling_coefficient", s.soil.rolling_coefficient},
+                           {"rolling_limit", s.soil.rolling_limit},
+                           {"density", s.soil.density}};
+  nlohmann::ordered_json stages = nlohmann::ordered_json::array();
+  for (const TriaxialStageReport& st : r.stages) {
+    stages.push_back({{"stage", st.name},
+                      {"steps", st.steps},
+                      {"porosity", st.porosity},
+                      {"mean_wall_stress_Pa", st.mean_stress},
+                      {"wall_time_s", st.wall_time}});
   }
-  field("stages", stages + "]");
-  field("table1", "{\"friction_angle_deg\": 45, \"youngs_modulus_Pa\": 40e6, \"poisson_ratio\": 0.3, \"porosity\": 0.41}",
-        true);
-  j << "}\n";
-  return j.str();
+  j["stages"] = stages;
+  j["table1"] = {{"friction_angle_deg", 45}, {"youngs_modulus_Pa", 40e6}, {"poisson_ratio", 0.3}, {"porosity", 0.41}};
+  return j.dump(2) + "\n";
 }
 
 void write_triaxial_results(const TriaxialResult& r, const TriaxialSettings& s, const std::filesystem::path& folder) {

@@ -9,6 +9,7 @@
 #include "fdcosim/dem/triaxial_scene.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -158,17 +159,28 @@ TEST(TriaxialScene, AStifferParticleModulusGivesAStifferSampleOnThePreparedPacki
   EXPECT_LT(stiffer.isotropic_error, 0.02);
 }
 
+// summary.json holds the macro properties and the checks of the run, each the
+// double the run computed (written in full precision, so read back equal).
 TEST(TriaxialScene, WritesTheSummaryAndHistories) {
   const auto folder = std::filesystem::temp_directory_path() / "fdcosim_test_triaxial_output";
   std::filesystem::remove_all(folder);
-  write_triaxial_results(tiny_result(), tiny_sample(), folder);
+  const TriaxialResult& result = tiny_result();
+  write_triaxial_results(result, tiny_sample(), folder);
   EXPECT_TRUE(std::filesystem::exists(folder / "triaxial.h5"));
   std::ifstream json(folder / "summary.json");
-  const std::string text((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
+  const nlohmann::json summary = nlohmann::json::parse(json);
   for (const char* key : {"peak_friction_angle_deg", "youngs_modulus_Pa", "poisson_ratio", "dilation_angle_deg",
                           "residual_friction_angle_deg", "wall_time_s", "static_wall_vs_contact_stress_error",
                           "stress_balance_residual"})
-    EXPECT_NE(text.find(key), std::string::npos) << key;
+    EXPECT_TRUE(summary.contains(key)) << key;
+  EXPECT_EQ(summary.at("scene"), "triaxial");
+  EXPECT_EQ(summary.at("peak_friction_angle_deg").get<double>(), result.properties.peak_friction_angle_deg);
+  EXPECT_EQ(summary.at("youngs_modulus_Pa").get<double>(), result.properties.youngs_modulus);
+  EXPECT_EQ(summary.at("n_particles").get<std::size_t>(), result.n_particles);
+  EXPECT_EQ(summary.at("cell_size_m").at(2).get<double>(), result.initial_cell_size.z());
+  ASSERT_EQ(summary.at("stages").size(), result.stages.size());
+  EXPECT_EQ(summary.at("stages").at(0).at("stage"), result.stages.at(0).name);
+  EXPECT_EQ(summary.at("stages").at(0).at("steps").get<std::int64_t>(), result.stages.at(0).steps);
   std::filesystem::remove_all(folder);
 }
 
