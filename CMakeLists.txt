@@ -1,6 +1,6 @@
 # fdcosim: finite–discrete element co-simulation of buried pipes.
 # One build of the whole tree; see DESIGN in README.md for the layout.
-cmake_minimum_required(VERSION 3.16)
+cmake_minimum_required(VERSION 3.19)  # FindHDF5 gives hdf5::hdf5
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -21,34 +21,27 @@ option(FDCOSIM_MPI "Reserved: MPI-distributed runs (not used by any solver yet)"
 option(FDCOSIM_SANITIZED_TESTS "Build the protocol fuzz test with AddressSanitizer/UBSan" ON)
 option(FDCOSIM_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
 
-if(CMAKE_BUILD_TYPE STREQUAL "Release")
-  add_compile_options(-O3)
-endif()
-if(FDCOSIM_NATIVE)
-  add_compile_options(-march=native)
-endif()
-add_compile_options(-Wall -Wextra)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(fdcosim_build_options)
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(deal.II 9.4 REQUIRED HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR})  # fe_solver's mesh only
+if(NOT TARGET ${DEAL_II_TARGET_RELEASE})
+  include(${DEAL_II_TARGET_CONFIG})  # the imported deal.II targets with their dependencies
+endif()
 find_package(GTest REQUIRED)
 find_package(PkgConfig REQUIRED)
-# libzmq: only zmq.h and the library. Its pkg-config file adds mit-krb5's
-# include path, which CMake files under the include directories on the first
-# configure and under the compile flags on every later one, so each build
-# after the first configure recompiled everything.
-find_path(ZMQ_INCLUDE_DIR zmq.h)
-find_library(ZMQ_LIBRARY zmq)
-if(NOT ZMQ_INCLUDE_DIR OR NOT ZMQ_LIBRARY)
-  message(FATAL_ERROR "libzmq not found (zmq.h: ${ZMQ_INCLUDE_DIR}, library: ${ZMQ_LIBRARY}); "
+include(fdcosim_zmq)
+if(NOT TARGET fdcosim::zmq)
+  message(FATAL_ERROR "libzmq not found (zmq.h: ${FDCOSIM_ZMQ_INCLUDE_DIR}, library: ${FDCOSIM_ZMQ_LIBRARY}); "
                       "install libzmq3-dev (tools/setup-debian.sh)")
 endif()
-add_library(fdcosim_zmq INTERFACE IMPORTED)
-set_target_properties(fdcosim_zmq PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${ZMQ_INCLUDE_DIR}"
-                                             INTERFACE_LINK_LIBRARIES "${ZMQ_LIBRARY}")
 find_package(cppzmq REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+find_package(nlohmann_json 3.9 REQUIRED)  # ordered_json: summary.json keeps its key order
 if(FDCOSIM_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()
@@ -56,20 +49,20 @@ if(FDCOSIM_MPI)
   find_package(MPI REQUIRED)
 endif()
 
-# One HDF5 target for everybody (the FindHDF5 module gives variables only).
-add_library(fdcosim_hdf5 INTERFACE)
-target_include_directories(fdcosim_hdf5 INTERFACE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(fdcosim_hdf5 INTERFACE ${HDF5_C_LIBRARIES} ${HDF5_LIBRARIES})
-target_compile_definitions(fdcosim_hdf5 INTERFACE ${HDF5_DEFINITIONS})
-
 enable_testing()
 include(GoogleTest)
 
 # Dependencies point one way: protocol <- coupler, protocol <- fe_solver,
-# protocol <- dem_solver. The DEM never sees deal.II.
+# protocol <- dem_solver; common (the HDF5 helper) <- each of them. The DEM
+# never sees deal.II.
+add_subdirectory(common)
 add_subdirectory(protocol)
 add_subdirectory(coupler)
 add_subdirectory(dem_solver)
 add_subdirectory(fe_solver)
 add_subdirectory(tests)
 add_subdirectory(bench)
+
+# install(): libraries, executables, headers and the CMake package
+# (find_package(fdcosim) gives fdcosim::protocol, fdcosim::dem, fdcosim::fe, ...).
+include(fdcosim_install)

@@ -9,11 +9,13 @@ add_library(fdcosim_coupler
   src/coupler.cpp
   src/replay.cpp)
 target_include_directories(fdcosim_coupler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fdcosim_coupler PUBLIC fdcosim_protocol fdcosim_case PRIVATE fdcosim_hdf5)
+target_link_libraries(fdcosim_coupler PUBLIC fdcosim_protocol fdcosim_case PRIVATE fdcosim_common)
 target_sources(fdcosim_coupler PRIVATE src/endpoints.cpp)
+fdcosim_build_options(fdcosim_coupler)
 
 add_executable(fdcosim-coupler apps/coupler_main.cpp)
 target_link_libraries(fdcosim-coupler PRIVATE fdcosim_coupler)
+fdcosim_build_options(fdcosim-coupler)
 
 # The launcher: process management, progress line, run/check commands, and
 # the stage cache of multi-stage scenes.
@@ -26,6 +28,7 @@ add_library(fdcosim_launcher
   src/case_overrides.cpp)
 target_include_directories(fdcosim_launcher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fdcosim_launcher PUBLIC fdcosim_coupler fdcosim_case PRIVATE PkgConfig::TOMLPP)
+fdcosim_build_options(fdcosim_launcher)
 
 # The reports the launcher writes after a run ([report] script) and the study
 # runner of `fdcosim study` (tools/study.py) and the interface calibration of
@@ -44,3 +47,4 @@ configure_file(${PROJECT_SOURCE_DIR}/tools/plot_triaxial.py ${CMAKE_BINARY_DIR}/
 
 add_executable(fdcosim apps/launcher_main.cpp)
 target_link_libraries(fdcosim PRIVATE fdcosim_launcher)
+fdcosim_build_options(fdcosim)

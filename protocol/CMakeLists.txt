@@ -4,9 +4,13 @@
 # what every process agrees on.
 
 add_library(fdcosim_case src/case_reader.cpp)
-target_include_directories(fdcosim_case PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+add_library(fdcosim::case ALIAS fdcosim_case)
+target_include_directories(fdcosim_case PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(fdcosim_case PUBLIC cxx_std_17)
 target_link_libraries(fdcosim_case PRIVATE PkgConfig::TOMLPP)
 set_target_properties(fdcosim_case PROPERTIES POSITION_INDEPENDENT_CODE ON)
+fdcosim_build_options(fdcosim_case)
 
 # The wire protocol: header, typed messages, decoding that never trusts the peer.
 set(FDCOSIM_PROTOCOL_SOURCES
@@ -16,14 +20,20 @@ set(FDCOSIM_PROTOCOL_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/messages.cpp
   CACHE INTERNAL "protocol sources, also compiled into the sanitized fuzz test")
 add_library(fdcosim_protocol ${FDCOSIM_PROTOCOL_SOURCES})
-target_include_directories(fdcosim_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fdcosim_protocol PUBLIC cppzmq fdcosim_zmq)
+add_library(fdcosim::protocol ALIAS fdcosim_protocol)
+target_include_directories(fdcosim_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(fdcosim_protocol PUBLIC cxx_std_17)
+target_link_libraries(fdcosim_protocol PUBLIC cppzmq fdcosim::zmq)
 target_compile_definitions(fdcosim_protocol PUBLIC FDCOSIM_VERSION="${PROJECT_VERSION}")
 set_target_properties(fdcosim_protocol PROPERTIES POSITION_INDEPENDENT_CODE ON)
+fdcosim_build_options(fdcosim_protocol)
 
 # What a solver links to take part in a coupled run (see participant_link.hpp).
 set(FDCOSIM_PARTICIPANT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/participant_link.cpp
   CACHE INTERNAL "participant link sources")
 add_library(fdcosim_participant ${FDCOSIM_PARTICIPANT_SOURCES})
+add_library(fdcosim::participant ALIAS fdcosim_participant)
 target_link_libraries(fdcosim_participant PUBLIC fdcosim_protocol)
 set_target_properties(fdcosim_participant PROPERTIES POSITION_INDEPENDENT_CODE ON)
+fdcosim_build_options(fdcosim_participant)

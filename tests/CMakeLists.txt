@@ -7,7 +7,11 @@ function(fdcosim_python_test name label timeout script)
 endfunction()
 
 # Each test folder registers its own GoogleTest executables with ctest.
-foreach(dir case protocol coupler launcher dem fe end_to_end study calibrate)
+# Every test is compiled with the build's own options, like the solvers
+# (cmake/fdcosim_build_options.cmake).
+add_compile_options(${FDCOSIM_BUILD_OPTIONS})
+
+foreach(dir common case protocol coupler launcher dem fe end_to_end study calibrate packaging)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -11,7 +11,7 @@ set(fuzz_sources test_fuzz.cpp ${FDCOSIM_PROTOCOL_SOURCES} ${FDCOSIM_PARTICIPANT
 add_executable(test_protocol_fuzz ${fuzz_sources})
 target_include_directories(test_protocol_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/protocol/include ${PROJECT_SOURCE_DIR}/coupler/include)
 target_compile_definitions(test_protocol_fuzz PRIVATE FDCOSIM_VERSION="${PROJECT_VERSION}")
-target_link_libraries(test_protocol_fuzz PRIVATE cppzmq fdcosim_zmq fdcosim_case fdcosim_hdf5 GTest::gtest_main Threads::Threads)
+target_link_libraries(test_protocol_fuzz PRIVATE cppzmq fdcosim::zmq fdcosim_case fdcosim_common GTest::gtest_main Threads::Threads)
 if(FDCOSIM_SANITIZED_TESTS)
   target_compile_options(test_protocol_fuzz PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -O1)
   target_link_options(test_protocol_fuzz PRIVATE -fsanitize=address,undefined)
