@@ -83,6 +83,7 @@ class Hdf5File {
 
   /// The HDF5 id of the open file (for Hdf5GrowingDataset).
   std::int64_t id() const { return id_; }
+  /// Throws Hdf5Error "<path>: <what>".
   [[noreturn]] void fail(const std::string& what) const;
 
  private:
