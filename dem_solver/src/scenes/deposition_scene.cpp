@@ -21,11 +21,11 @@ int run(const SceneSettings& s, const std::filesystem::path& out) {
   const auto start = std::chrono::steady_clock::now();
   SceneModel model = generate_scene_packing(s, out, [](const std::string& line) { std::cout << line << std::endl; });
   if (s.snapshots) SnapshotWriter(out / "snapshots").write(*model.simulation);
-  nlohmann::json summary;
+  nlohmann::ordered_json summary;
   summary["scene"] = "deposition";
   summarise_box_state(summary, *model.simulation, *model.box);
   summary["wall_time_s"] = seconds_since(start);
-  std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
+  write_summary(summary, out / "summary.json");
   std::cout << "deposition done: " << model.simulation->particles().size() << " particles, porosity "
             << model.box->porosity(*model.simulation) << ", results in " << out.string() << std::endl;
   return 0;

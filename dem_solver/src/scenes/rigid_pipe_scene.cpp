@@ -75,16 +75,16 @@ int run(const SceneSettings& s, const std::filesystem::path& out) {
   }
   series.close();
   if (s.snapshots) snapshots.write(simulation);
-  nlohmann::json summary;
+  nlohmann::ordered_json summary;
   summary["scene"] = "rigid_pipe";
   summary["peak_pull_force_n"] = peak;
   summary["displacement_at_peak_m"] = peak_displacement;
   summary["pull_speed_m_per_s"] = s.pull_speed;
-  summary["pipe_contacts"] = double(pipe.n_contacts());
-  summary["tunnelled"] = double(pipe.n_tunnelled());
+  summary["pipe_contacts"] = pipe.n_contacts();
+  summary["tunnelled"] = pipe.n_tunnelled();
   summarise_box_state(summary, simulation, *model.box);
   summary["wall_time_s"] = seconds_since(start);
-  std::ofstream(out / "summary.json") << summary.dump(2) << "\n";
+  write_summary(summary, out / "summary.json");
   std::cout << "rigid pipe done: peak pull force " << peak << " N at " << peak_displacement * 1e3
             << " mm; results in " << out.string() << std::endl;
   return 0;
