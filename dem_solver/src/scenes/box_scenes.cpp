@@ -38,14 +38,14 @@ WallStiffness read_stiffness(const cf::Section& section, const char* doc) {
 }
 
 void read_packing_section(const cf::CaseFile& file, const cf::Section& p, SceneSettings& s) {
-  const std::string packing_file =
-      p.text("file", "", {}, "packing to start from (CSV x,y,z,r or HDF5 from a deposition); empty: generate");
-  if (!packing_file.empty()) s.packing_file = file.resolve(packing_file);
-  s.porosity = p.number("porosity", s.porosity, cf::between(0.2, 0.8), "target porosity (Table 1: 0.41)");
+  GenerationSettings& g = s.generation;
+  const PackingKeys keys = read_packing_keys(file, p, {s.packing_file, s.porosity, g.porosity_tolerance, s.seed});
+  s.packing_file = keys.file;
+  s.porosity = keys.porosity;
+  g.porosity_tolerance = keys.porosity_tolerance;
+  s.seed = keys.seed;
   s.loose_porosity = p.number("loose_porosity", s.loose_porosity, cf::between(0.2, 0.9),
                               "porosity of the raised box the cloud is grown in (no jamming)");
-  s.seed = static_cast<std::uint64_t>(p.integer("seed", 1, 0, 1000000000, "random seed of the cloud"));
-  GenerationSettings& g = s.generation;
   g.deposition_friction_angle =
       kDegree * p.number("deposition_friction_angle", g.deposition_friction_angle / kDegree,
                          cf::between(0.0, 89.0), "soil friction while growing, degrees");
@@ -58,8 +58,6 @@ void read_packing_section(const cf::CaseFile& file, const cf::Section& p, SceneS
                                           cf::positive(), "growth/compaction settles: ratio below this");
   g.min_settle_time = p.number("min_settle_time", g.min_settle_time, cf::non_negative(), "s");
   g.max_settle_time = p.number("max_settle_time", g.max_settle_time, cf::positive(), "s");
-  g.porosity_tolerance = p.number("porosity_tolerance", g.porosity_tolerance, cf::positive(),
-                                  "accepted distance from the target porosity");
   g.target_porosity = s.porosity;
   if (s.loose_porosity <= s.porosity) p.fail("loose_porosity", "must be larger than porosity");
   p.finish();

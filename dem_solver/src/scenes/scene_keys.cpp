@@ -51,6 +51,21 @@ void read_step_settings(const cf::Section& dem, int& threads, double& local_damp
                                "cases/hard)");
 }
 
+PackingKeys read_packing_keys(const cf::CaseFile& file, const cf::Section& p, const PackingKeys& defaults) {
+  PackingKeys keys = defaults;
+  const std::string packing_file = p.text(
+      "file", "", {},
+      "packing to start from: CSV x,y,z,r (a first line '# box X0 Y0 Z0 X1 Y1 Z1' gives its box) or HDF5 "
+      "from a deposition; empty: make one");
+  if (!packing_file.empty()) keys.file = file.resolve(packing_file);
+  keys.porosity = p.number("porosity", defaults.porosity, cf::between(0.2, 0.8), "target porosity (Table 1: 0.41)");
+  keys.porosity_tolerance = p.number("porosity_tolerance", defaults.porosity_tolerance, cf::positive(),
+                                     "accepted distance from the target porosity (compaction stops within it)");
+  keys.seed = static_cast<std::uint64_t>(
+      p.integer("seed", static_cast<std::int64_t>(defaults.seed), 0, 1000000000, "random seed of the cloud"));
+  return keys;
+}
+
 void refuse_moved_keys(const cf::Section& section, const std::vector<std::string>& keys, const std::string& to) {
   for (const std::string& key : keys)
     if (section.has(key)) section.fail(key, "this key is read from " + to + " in every DEM scene: move it there");

@@ -74,15 +74,11 @@ void read_test(const cf::Section& t, TriaxialSettings& s) {
 // [dem.packing]: the sample's porosity and seed (with their tolerance), or a
 // packing to start from, under the same keys as the box scenes'.
 void read_packing_section(const cf::CaseFile& file, const cf::Section& p, TriaxialSettings& s) {
-  const std::string packing_file = p.text(
-      "file", "", {},
-      "sample to start from (CSV x,y,z,r, with a '# box' line for the cell, or HDF5 from a deposition); "
-      "empty: prepare one");
-  if (!packing_file.empty()) s.packing_file = file.resolve(packing_file);
-  s.porosity = p.number("porosity", s.porosity, cf::between(0.2, 0.7), "target porosity (Table 1: 0.41)");
-  s.porosity_tolerance = p.number("porosity_tolerance", s.porosity_tolerance, cf::positive(),
-                                  "compaction stops once the porosity is within this of the target");
-  s.seed = static_cast<std::uint64_t>(p.integer("seed", 1, 0, 1000000000, "random seed of the sample"));
+  const PackingKeys keys = read_packing_keys(file, p, {s.packing_file, s.porosity, s.porosity_tolerance, s.seed});
+  s.packing_file = keys.file;
+  s.porosity = keys.porosity;
+  s.porosity_tolerance = keys.porosity_tolerance;
+  s.seed = keys.seed;
   if (!s.packing_file.empty()) {
     // an imported sample is taken as it is: nothing is prepared
     p.refuse_unless("porosity", false, p.path() + ".file (the sample's own porosity)");

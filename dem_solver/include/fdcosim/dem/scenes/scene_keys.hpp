@@ -1,12 +1,15 @@
 // The case keys that every DEM scene reads the same way, under the same
 // names: [dem.soil] (the micro-parameters, paper Table 2, and the sieve
-// curve), [dem] threads, local_damping and timestep_safety.
+// curve), [dem] threads, local_damping and timestep_safety, [dem.packing]
+// file, porosity, porosity_tolerance and seed.
 #pragma once
 
 #include "fdcosim/case/case_reader.hpp"
 #include "fdcosim/dem/engine/particle_size_distribution.hpp"
 #include "fdcosim/dem/scenes/triaxial_scene.hpp"
 
+#include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -25,6 +28,19 @@ std::vector<ParticleSizeDistribution::Row> read_psd(const casefile::Section& sec
 
 /// Reads [dem] threads, local_damping and timestep_safety (the integrator's).
 void read_step_settings(const casefile::Section& dem, int& threads, double& local_damping, double& timestep_safety);
+
+/// [dem.packing]'s keys that every scene's packing has.
+struct PackingKeys {
+  std::filesystem::path file;  ///< a packing to start from; empty: make one
+  double porosity;             ///< target porosity
+  double porosity_tolerance;   ///< accepted distance from it
+  std::uint64_t seed;          ///< random seed of the cloud
+};
+
+/// Reads [dem.packing] file (resolved against the case's folder), porosity,
+/// porosity_tolerance and seed; `defaults` where a key is absent.
+PackingKeys read_packing_keys(const casefile::CaseFile& file, const casefile::Section& packing,
+                              const PackingKeys& defaults);
 
 /// Refuses `keys` in `section`, naming the section `to` that every scene
 /// reads them from.
