@@ -111,6 +111,48 @@ TEST(PackingGeneration, ReachesPorosityAndGravitySurchargeStresses) {
   }
 }
 
+// The progress a long preparation reports (the launcher's progress line and
+// ETA): the stages in their order, each within the budget it announces
+// (stage_step <= stage_step_budget: the ETA to a stage's budget is an upper
+// bound), the last one at the final report's porosity; and reporting it
+// changes nothing: the same grains, bit for bit, with and without a listener.
+TEST(PackingGeneration, ReportsEachStageWithinItsBudgetAndChangesNothing) {
+  GenerationSettings generation;
+  generation.deposition_friction_angle = 15.0 / 57.29577951308232;
+  generation.friction_reduction = 0.7;
+  generation.min_settle_time = 0.002;
+  generation.max_settle_time = 0.012;
+  SmallBox quiet = make_small_box();
+  const auto quiet_reports = generate_packing(*quiet.simulation, *quiet.scene, quiet.soil, quiet.packing.radii,
+                                              generation, print_stage);
+  SmallBox told = make_small_box();
+  std::vector<GenerationProgress> progress;
+  const auto reports = generate_packing(*told.simulation, *told.scene, told.soil, told.packing.radii, generation,
+                                        print_stage, [&](const GenerationProgress& p) { progress.push_back(p); });
+  ASSERT_FALSE(progress.empty());
+  EXPECT_EQ(progress.front().stage, "grow");
+  EXPECT_EQ(progress.back().stage, "restore");
+  std::vector<std::string> order;
+  for (const GenerationProgress& p : progress) {
+    EXPECT_GT(p.stage_step, 0) << p.stage;
+    EXPECT_LE(p.stage_step, p.stage_step_budget) << p.stage;
+    if (order.empty() || order.back() != p.stage) order.push_back(p.stage);
+  }
+  ASSERT_GE(order.size(), 3u);
+  EXPECT_EQ(order[1], "settle");
+  for (std::size_t k = 2; k + 1 < order.size(); ++k) EXPECT_EQ(order[k], "compact " + std::to_string(k - 1));
+  EXPECT_EQ(progress.back().porosity, reports.back().porosity);
+  EXPECT_EQ(progress.back().time, told.simulation->time());
+  ASSERT_EQ(quiet_reports.size(), reports.size());
+  const ParticleStore& a = quiet.simulation->particles();
+  const ParticleStore& b = told.simulation->particles();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.id[i], b.id[i]);
+    ASSERT_EQ(a.position[i], b.position[i]) << "grain " << a.id[i];
+  }
+}
+
 // Rounds too short for the bed to come to rest: a bed still densifying goes
 // on densifying at the friction it has, so the friction may be lowered only
 // after a round that ended at rest (unbalanced ratio below the stage

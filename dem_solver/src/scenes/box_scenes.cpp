@@ -6,6 +6,7 @@
 #include "fdcosim/dem/io/state_io.hpp"
 #include "fdcosim/dem/scenes/scene.hpp"
 #include "fdcosim/dem/scenes/scene_keys.hpp"
+#include "fdcosim/protocol/progress_line.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -447,11 +448,29 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
   std::ofstream stages(out / "stages.csv");
   stages << "stage,step,time,porosity,mean_stress,vertical_stress,top_stress,bottom_stress,unbalanced,"
             "friction_deg,pipe_settlement,pipe_unbalanced\n";
+  // A progress line at most once a second (the launcher shows it, with its
+  // rate and ETA): the steps so far against the most the current stage may
+  // still take, so the ETA is that of the stage's end at the latest (a stage
+  // that comes to rest, or to the target porosity, ends sooner).
+  const std::int64_t first_step = model.simulation->step_index();
+  auto last_line = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+  const auto tell = [&](const GenerationProgress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_line < std::chrono::seconds(1)) return;
+    last_line = now;
+    const std::int64_t done = model.simulation->step_index() - first_step;
+    const std::int64_t left = std::max<std::int64_t>(0, p.stage_step_budget - p.stage_step);
+    std::cout << protocol::progress_line(std::uint64_t(done), std::uint64_t(done + left), p.time,
+                                         p.time + double(left) * model.simulation->timestep(),
+                                         {{"porosity", p.porosity}, {"unbalanced", p.unbalanced}})
+              << std::endl;
+  };
   generate_packing(*model.simulation, *model.box, model.materials.soil, final_packing.radii, s.generation,
                    [&](const StageReport& r) {
                      write_stage(stages, r);
                      log(describe(r));
-                   });
+                   },
+                   tell);
   {
     // The packing's state as its preparation left it: the coordination
     // number (grain-grain contacts per grain, rattlers counted) tells two

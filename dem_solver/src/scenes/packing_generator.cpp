@@ -92,17 +92,17 @@ Eigen::Matrix3d contact_stress(const Simulation& simulation, double volume) {
 
 double settle(Simulation& simulation, double threshold, double min_time, double max_time,
               std::int64_t check_interval) {
-  return settle_until(simulation, threshold, min_time, max_time, check_interval, [] { return false; });
+  return settle_until(simulation, threshold, min_time, max_time, check_interval, [](double) { return false; });
 }
 
 double settle_until(Simulation& simulation, double threshold, double min_time, double max_time,
-                    std::int64_t check_interval, const std::function<bool()>& done) {
+                    std::int64_t check_interval, const std::function<bool(double)>& done) {
   const double start = simulation.time();
   double ratio = 1.0;
   while (simulation.time() - start < max_time) {
     simulation.run(check_interval);
     ratio = unbalanced_ratio(simulation);
-    if (done()) break;
+    if (done(ratio)) break;
     if (simulation.time() - start >= min_time && ratio < threshold) break;
   }
   return ratio;
@@ -112,7 +112,8 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
                                           std::uint16_t soil,
                                           const std::vector<double>& final_radii,
                                           const GenerationSettings& settings,
-                                          const std::function<void(const StageReport&)>& on_stage) {
+                                          const std::function<void(const StageReport&)>& on_stage,
+                                          const std::function<void(const GenerationProgress&)>& on_progress) {
   if (scene.servo_top() == nullptr) {
     throw std::invalid_argument("packing generation needs a servo-controlled top wall");
   }
@@ -122,9 +123,33 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
     reports.push_back(r);
     if (on_stage) on_stage(r);
   };
-  auto settle_now = [&](double threshold) {
-    return settle(simulation, threshold, settings.min_settle_time, settings.max_settle_time,
-                  settings.check_interval);
+  // A stage's progress: its steps from `first_step`, against its budget.
+  auto tell = [&](const std::string& stage, std::int64_t first_step, std::int64_t budget, double unbalanced) {
+    if (!on_progress) return;
+    GenerationProgress p;
+    p.stage = stage;
+    p.stage_step = simulation.step_index() - first_step;
+    p.stage_step_budget = budget;
+    p.time = simulation.time();
+    p.porosity = scene.porosity(simulation);
+    p.unbalanced = unbalanced;
+    on_progress(p);
+  };
+  // A settle runs whole check intervals until max_settle_time has passed:
+  // its last interval may end past it (one interval more than the quotient,
+  // so that the time summed step by step cannot fall a step short of it).
+  auto settle_budget = [&] {
+    const auto steps = std::int64_t(settings.max_settle_time / simulation.timestep());
+    const std::int64_t check = std::max<std::int64_t>(1, settings.check_interval);
+    return (steps / check + 1) * check;
+  };
+  auto settle_now = [&](const std::string& stage, double threshold) {
+    const std::int64_t first = simulation.step_index(), budget = settle_budget();
+    return settle_until(simulation, threshold, settings.min_settle_time, settings.max_settle_time,
+                        settings.check_interval, [&](double ratio) {
+                          tell(stage, first, budget, ratio);
+                          return false;
+                        });
   };
 
   // 1. grow, at the deposition friction and without rolling resistance.
@@ -141,6 +166,7 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
   }
   const auto steps_per_increment = std::max<std::int64_t>(
       1, std::int64_t(settings.growth_time / simulation.timestep() / kGrowthIncrements));
+  const std::int64_t growth_start = simulation.step_index();
   for (int k = 1; k <= kGrowthIncrements; ++k) {
     const double t = double(k) / kGrowthIncrements;
     ParticleStore& store = simulation.particles();  // slots re-sorted by rebuilds
@@ -151,6 +177,8 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
     }
     simulation.particles_changed();
     simulation.run(steps_per_increment);
+    if (on_progress && (k % 10 == 0 || k == kGrowthIncrements))
+      tell("grow", growth_start, kGrowthIncrements * steps_per_increment, unbalanced_ratio(simulation));
   }
   // The stable step grows with the radii (p-wave criterion, r / sqrt(E/ρ)).
   simulation.set_timestep(simulation.stable_timestep());
@@ -165,15 +193,17 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
   };
   // Settles as settle_now does, recording the porosity at each check; stops
   // as well once the porosity is at or below `stop_at` (0: never).
-  auto settle_traced = [&](double stop_at) {
+  auto settle_traced = [&](const std::string& stage, double stop_at) {
     trace.clear();
+    const std::int64_t first = simulation.step_index(), budget = settle_budget();
     return settle_until(simulation, settings.stage_unbalanced_threshold, settings.min_settle_time,
-                        settings.max_settle_time, settings.check_interval, [&] {
+                        settings.max_settle_time, settings.check_interval, [&](double ratio) {
                           trace.add(simulation.time(), scene.porosity(simulation));
+                          tell(stage, first, budget, ratio);
                           return trace.last_porosity() <= stop_at;
                         });
   };
-  record(densifying(report("grow", simulation, scene, friction, settle_traced(0.0))));
+  record(densifying(report("grow", simulation, scene, friction, settle_traced("settle", 0.0))));
 
   // 2. compact: lower the friction until the porosity reaches the target.
   // A bed still densifying at the end of a round would go on densifying at
@@ -190,15 +220,16 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
       friction = std::atan(std::tan(friction) * settings.friction_reduction);
       set_soil_friction(simulation, soil, friction, false);
     }
-    const double ratio = settle_traced(upper);
-    record(densifying(report("compact " + std::to_string(round), simulation, scene, friction, ratio)));
+    const std::string stage = "compact " + std::to_string(round);
+    const double ratio = settle_traced(stage, upper);
+    record(densifying(report(stage, simulation, scene, friction, ratio)));
   }
 
   // 3. restore the soil's friction and rolling resistance, settle.
   simulation.materials().set_pair(soil, soil, soil_pair);
   simulation.particles_changed();
   record(report("restore", simulation, scene, soil_pair.friction_angle,
-                settle_now(settings.unbalanced_threshold)));
+                settle_now("restore", settings.unbalanced_threshold)));
   return reports;
 }
 

@@ -112,15 +112,33 @@ struct StageReport {
 /// Love–Weber average stress of the sphere–sphere contacts over `volume`.
 Eigen::Matrix3d contact_stress(const Simulation& simulation, double volume);
 
+/// Where the generation is, at each check of a stage (every check_interval
+/// steps, and after each step of the radius growth).
+struct GenerationProgress {
+  /// "grow" (the radii growing), "settle" (the grown bed), "compact N",
+  /// "restore": the stages of StageReport, the growth split from its settle.
+  std::string stage;
+  std::int64_t stage_step = 0;
+  /// The most steps the stage may take: the growth's own steps, or
+  /// max_settle_time over the step for a settle (one that comes to rest or to
+  /// the target porosity ends sooner).
+  std::int64_t stage_step_budget = 0;
+  double time = 0.0;        ///< the simulation's time, s
+  double porosity = 0.0;    ///< of the box (BoxScene::porosity)
+  double unbalanced = 1.0;  ///< unbalanced force ratio at the last check
+};
+
 /// Runs the three stages on a simulation whose particles sit at radius_scale
 /// × `final_radii` (by particle id) in `scene` (whose top wall must be a servo
 /// wall). The soil–soil pair of `soil` is changed during the stages and
-/// restored at the end. Calls `on_stage` after each stage; returns all reports.
+/// restored at the end. Calls `on_stage` after each stage and `on_progress`
+/// (if given) at each check; returns all reports.
 std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scene,
                                           std::uint16_t soil,
                                           const std::vector<double>& final_radii,
                                           const GenerationSettings& settings,
-                                          const std::function<void(const StageReport&)>& on_stage);
+                                          const std::function<void(const StageReport&)>& on_stage,
+                                          const std::function<void(const GenerationProgress&)>& on_progress = {});
 
 /// Settles until the unbalanced ratio is below the threshold (checked every
 /// check_interval steps) after at least min_time and at most max_time.
@@ -128,8 +146,9 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
 double settle(Simulation& simulation, double threshold, double min_time, double max_time,
               std::int64_t check_interval);
 
-/// As settle(), and stops as well at the first check at which `done()` holds.
+/// As settle(), and stops as well at the first check at which
+/// `done(unbalanced ratio)` holds.
 double settle_until(Simulation& simulation, double threshold, double min_time, double max_time,
-                    std::int64_t check_interval, const std::function<bool()>& done);
+                    std::int64_t check_interval, const std::function<bool(double)>& done);
 
 }  // namespace fdcosim::dem
