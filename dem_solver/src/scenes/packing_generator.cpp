@@ -123,15 +123,16 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
     reports.push_back(r);
     if (on_stage) on_stage(r);
   };
-  // A stage's progress: its steps from `first_step`, against its budget.
-  auto tell = [&](const std::string& stage, std::int64_t first_step, std::int64_t budget, double unbalanced) {
-    if (!on_progress) return;
+  // A stage's progress: its steps from `first_step`, against its budget, at
+  // the porosity the caller has measured.
+  auto tell = [&](const std::string& stage, std::int64_t first_step, std::int64_t budget, double porosity,
+                  double unbalanced) {
     GenerationProgress p;
     p.stage = stage;
     p.stage_step = simulation.step_index() - first_step;
     p.stage_step_budget = budget;
     p.time = simulation.time();
-    p.porosity = scene.porosity(simulation);
+    p.porosity = porosity;
     p.unbalanced = unbalanced;
     on_progress(p);
   };
@@ -147,7 +148,7 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
     const std::int64_t first = simulation.step_index(), budget = settle_budget();
     return settle_until(simulation, threshold, settings.min_settle_time, settings.max_settle_time,
                         settings.check_interval, [&](double ratio) {
-                          tell(stage, first, budget, ratio);
+                          if (on_progress) tell(stage, first, budget, scene.porosity(simulation), ratio);
                           return false;
                         });
   };
@@ -178,7 +179,8 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
     simulation.particles_changed();
     simulation.run(steps_per_increment);
     if (on_progress && (k % 10 == 0 || k == kGrowthIncrements))
-      tell("grow", growth_start, kGrowthIncrements * steps_per_increment, unbalanced_ratio(simulation));
+      tell("grow", growth_start, kGrowthIncrements * steps_per_increment, scene.porosity(simulation),
+           unbalanced_ratio(simulation));
   }
   // The stable step grows with the radii (p-wave criterion, r / sqrt(E/ρ)).
   simulation.set_timestep(simulation.stable_timestep());
@@ -199,7 +201,7 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
     return settle_until(simulation, settings.stage_unbalanced_threshold, settings.min_settle_time,
                         settings.max_settle_time, settings.check_interval, [&](double ratio) {
                           trace.add(simulation.time(), scene.porosity(simulation));
-                          tell(stage, first, budget, ratio);
+                          if (on_progress) tell(stage, first, budget, trace.last_porosity(), ratio);
                           return trace.last_porosity() <= stop_at;
                         });
   };

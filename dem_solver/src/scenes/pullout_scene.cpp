@@ -37,6 +37,7 @@ namespace {
 /// compacted and settled under the surcharge (DIR/packing.h5). Bump when
 /// the packing's algorithm or file format changes: the launcher's stage
 /// cache is keyed on it, not on this program's bytes.
+constexpr const char* kPackingStage = "packing";
 constexpr int kPackingStageVersion = 1;
 
 // How far past the interface's stable step a run may start (the coupled
@@ -235,10 +236,10 @@ class PulloutScene final : public Scene {
     return "the soil of the coupled pull-out: the pipe's surface from the coupler; makes the stage \"packing\"";
   }
   void check(const casefile::CaseFile& file) const override { read_scene_settings(file); }
-  std::vector<StageKind> stages() const override { return {{"packing", kPackingStageVersion}}; }
+  std::vector<StageKind> stages() const override { return {{kPackingStage, kPackingStageVersion}}; }
   void make_stage(const casefile::CaseFile& file, const std::string& stage,
                   const std::filesystem::path& out) const override {
-    if (stage != "packing") Scene::make_stage(file, stage, out);
+    if (stage != kPackingStage) Scene::make_stage(file, stage, out);
     const SceneSettings settings = read_scene_settings(file);
     std::filesystem::create_directories(out);
     generate_scene_packing(settings, out, [](const std::string& line) { std::cout << line << std::endl; });
@@ -247,7 +248,7 @@ class PulloutScene final : public Scene {
   int run_coupled(const casefile::CaseFile& file, const CoupledRunInputs& inputs,
                   const std::filesystem::path& out) const override {
     SceneSettings settings = read_scene_settings(file);
-    if (const auto packing = inputs.stage_dirs.find("packing"); packing != inputs.stage_dirs.end())
+    if (const auto packing = inputs.stage_dirs.find(kPackingStage); packing != inputs.stage_dirs.end())
       settings.packing_file = packing->second / "packing.h5";
     return run_coupled_pullout(settings, inputs.endpoint, out);
   }
