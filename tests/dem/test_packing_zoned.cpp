@@ -26,6 +26,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <unistd.h>
 
 namespace fdcosim::dem {
@@ -211,11 +212,16 @@ void expect_no_gap_and_no_layer(const ZonedBed& bed) {
 
 TEST(PackingZoned, ShellMeetsTheBulkWithoutAGapOrALayer) { expect_no_gap_and_no_layer(kTwoToOne); }
 
-// Fails today, and is kept to show it: at the cases' size ratio the two sizes
-// pack into a layer about 0.05 denser than the zones along the boundary
-// (boundary ring 0.362 against 0.392 and 0.429; docs/validation.md, "Zoned
-// packings: the boundary"). Run it with --gtest_also_run_disabled_tests.
-TEST(PackingZoned, DISABLED_AtTheCasesSizeRatioTheShellMeetsTheBulkWithoutALayer) {
+// A known defect, kept so that it shows: at the cases' size ratio the two
+// sizes pack into a layer about 0.05 denser than the zones along the
+// boundary (boundary ring 0.362 against 0.392 and 0.429; docs/validation.md,
+// "Zoned packings: the boundary"), so this check fails and is skipped with
+// that reason. FDCOSIM_KNOWN_FAILURES=1 runs it (a fix of the generation
+// should make it pass and remove the skip).
+TEST(PackingZoned, AtTheCasesSizeRatioTheShellMeetsTheBulkWithoutALayer) {
+  if (std::getenv("FDCOSIM_KNOWN_FAILURES") == nullptr)
+    GTEST_SKIP() << "known defect: at the cases' size ratio the boundary ring packs about 0.05 denser than the "
+                    "zones (docs/validation.md, \"Zoned packings: the boundary\"); FDCOSIM_KNOWN_FAILURES=1 runs it";
   expect_no_gap_and_no_layer(kCasesRatio);
 }
 
