@@ -34,6 +34,6 @@ set(FDCOSIM_PARTICIPANT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/participant_link
   CACHE INTERNAL "participant link sources")
 add_library(fdcosim_participant ${FDCOSIM_PARTICIPANT_SOURCES})
 add_library(fdcosim::participant ALIAS fdcosim_participant)
-target_link_libraries(fdcosim_participant PUBLIC fdcosim_protocol)
+target_link_libraries(fdcosim_participant PUBLIC fdcosim_protocol PRIVATE fdcosim_common)  # checkpoint parts' CRC
 set_target_properties(fdcosim_participant PROPERTIES POSITION_INDEPENDENT_CODE ON)
 fdcosim_build_options(fdcosim_participant)

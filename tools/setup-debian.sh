@@ -11,6 +11,7 @@ packages=(
   libeigen3-dev           # small dense linear algebra
   libzmq3-dev cppzmq-dev  # the coupling transport
   libhdf5-dev             # every output file, traces, saved states
+  zlib1g-dev              # CRC-32 checksums of checkpoint files
   libgtest-dev            # the test suite
   libtomlplusplus-dev     # case files (TOML)
   nlohmann-json3-dev      # JSON results (summary.json, fe_summary.json, dem_summary.json)

@@ -1,5 +1,6 @@
 #include "fdcosim/protocol/messages.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -142,13 +143,17 @@ OutMessage make_start(const StartInfo& start) {
   message.frames.push_back(OutFrame::text(start.output_dir));
   message.frames.push_back(OutFrame::int64_copy(start.triangles));
   message.frames.push_back(OutFrame::float64_copy(start.vertex_coordinates));
-  if (!start.vertex_masses.empty()) message.frames.push_back(OutFrame::float64_copy(start.vertex_masses));
+  message.frames.push_back(OutFrame::float64_copy(start.vertex_masses));
+  const std::int64_t resume_step = static_cast<std::int64_t>(start.resume_step);
+  message.frames.push_back(OutFrame::int64_copy(&resume_step, 1));
+  message.frames.push_back(OutFrame::float64_copy(&start.resume_time, 1));
+  message.frames.push_back(OutFrame::text(start.resume_file));
   return message;
 }
 
 StartInfo parse_start(const InMessage& message) {
   expect_sender(message, {Role::coupler});
-  expect_frames(message, 5, 6);
+  expect_frames(message, 9, 9);
   StartInfo start;
   const auto reals = float64_frame(message, 0, 3);
   start.dt = positive(message, reals[0], "dt");
@@ -171,12 +176,19 @@ StartInfo parse_start(const InMessage& message) {
       schema_error(message, "triangle vertex index " + std::to_string(v) + " outside the interface's vertices");
   if (!start.vertex_coordinates.empty() && start.vertex_coordinates.size() != 3 * start.n_vertices)
     schema_error(message, "vertex coordinates do not match the vertex count");
-  if (message.frames.size() == 6) {
-    start.vertex_masses = message.frames[5].float64().to_vector();
-    if (start.vertex_masses.size() != start.n_vertices)
-      schema_error(message, "vertex masses do not match the vertex count");
-    for (double m : start.vertex_masses) positive(message, m, "vertex mass");
-  }
+  start.vertex_masses = message.frames[5].float64().to_vector();
+  if (!start.vertex_masses.empty() && start.vertex_masses.size() != start.n_vertices)
+    schema_error(message, "vertex masses do not match the vertex count");
+  for (double m : start.vertex_masses) positive(message, m, "vertex mass");
+  const std::int64_t resume_step = int64_frame(message, 6, 1)[0];
+  start.resume_time = float64_frame(message, 7, 1)[0];
+  start.resume_file = std::string(message.frames[8].text());
+  if (resume_step < 0 || !std::isfinite(start.resume_time) || start.resume_time < 0.0 ||
+      (start.resume_file.empty() && (resume_step != 0 || start.resume_time != 0.0)))
+    schema_error(message, "resume step " + std::to_string(resume_step) + ", time " + std::to_string(start.resume_time) +
+                              ", file \"" + start.resume_file + "\": expected a step >= 0 and a time >= 0 with a file, "
+                              "or 0, 0 and no file");
+  start.resume_step = static_cast<std::uint64_t>(resume_step);
   return start;
 }
 
@@ -252,6 +264,65 @@ DtChange parse_dt_change(const InMessage& message) {
   return change;
 }
 
+OutMessage make_checkpoint_request(const CheckpointRequest& request, double time) {
+  OutMessage message = message_of(MessageType::checkpoint, Role::coupler, request.step, time);
+  message.frames.push_back(OutFrame::text(request.directory));
+  return message;
+}
+
+CheckpointRequest parse_checkpoint_request(const InMessage& message) {
+  expect_sender(message, {Role::coupler});
+  expect_frames(message, 1, 1);
+  CheckpointRequest request{message.header.step, std::string(message.frames[0].text())};
+  if (request.step == 0 || request.directory.empty())
+    schema_error(message, "a checkpoint of step " + std::to_string(request.step) + " into \"" + request.directory +
+                              "\": expected a step > 0 and a directory");
+  return request;
+}
+
+OutMessage make_checkpoint_written(Role sender, std::uint64_t step, double time, const CheckpointPart& part) {
+  OutMessage message = message_of(MessageType::checkpoint_written, sender, step, time);
+  std::string names;
+  std::vector<std::int64_t> numbers;
+  for (const CheckpointFile& file : part.files) {
+    names += (names.empty() ? "" : "\n") + file.name;
+    numbers.push_back(static_cast<std::int64_t>(file.bytes));
+    numbers.push_back(static_cast<std::int64_t>(file.crc32));
+  }
+  message.frames.push_back(OutFrame::text(names));
+  message.frames.push_back(OutFrame::int64_copy(numbers));
+  return message;
+}
+
+CheckpointPart parse_checkpoint_written(const InMessage& message) {
+  expect_sender(message, {Role::fe, Role::dem});
+  expect_frames(message, 2, 2);
+  std::vector<std::string> names;
+  const std::string text(message.frames[0].text());
+  for (std::size_t begin = 0; begin <= text.size();) {
+    const std::size_t end = std::min(text.find('\n', begin), text.size());
+    names.push_back(text.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  const auto numbers = message.frames[1].int64();
+  if (numbers.size() != 2 * names.size())
+    schema_error(message, std::to_string(names.size()) + " file names and " + std::to_string(numbers.size()) +
+                              " numbers, expected 2 per file (bytes, crc32)");
+  CheckpointPart part;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const std::string& name = names[k];
+    const std::int64_t bytes = numbers[2 * k], crc = numbers[2 * k + 1];
+    // Bare file names: the coupler joins them to the checkpoint's directory.
+    if (name.empty() || name.find('/') != std::string::npos || name == "." || name == ".." || bytes < 0 || crc < 0 ||
+        crc > 0xffffffffLL)
+      schema_error(message, "file \"" + name + "\" of " + std::to_string(bytes) + " bytes, crc " +
+                                std::to_string(crc) + ": expected a file name without '/', bytes >= 0 and a "
+                                "32-bit crc");
+    part.files.push_back({name, static_cast<std::uint64_t>(bytes), static_cast<std::uint32_t>(crc)});
+  }
+  return part;
+}
+
 OutMessage make_text_message(MessageType type, Role sender, std::uint64_t step, double time, std::string text) {
   OutMessage message = message_of(type, sender, step, time);
   message.frames.push_back(OutFrame::text(std::move(text)));
@@ -284,6 +355,8 @@ void validate_schema(const InMessage& message) {
     case MessageType::ping:
     case MessageType::pong:
     case MessageType::done: expect_frames(message, 0, 0); return;
+    case MessageType::checkpoint: parse_checkpoint_request(message); return;
+    case MessageType::checkpoint_written: parse_checkpoint_written(message); return;
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <zmq_addon.hpp>
 
+#include "fdcosim/common/durable_file.hpp"
 #include "fdcosim/protocol/decode_error.hpp"
 #include "fdcosim/protocol/time_check.hpp"
 
@@ -49,6 +50,8 @@ StartInfo ParticipantLink::hello(double stable_dt, const InterfaceMesh* interfac
   InMessage message = receive_expected(MessageType::start, 0, 0.0, nullptr);
   start_ = parse_start(message);
   silence_timeout_ = start_.timeout;
+  last_step_ = start_.resume_step;
+  last_time_ = start_.resume_time;
   return start_;
 }
 
@@ -109,6 +112,25 @@ void ParticipantLink::send_timestep_update(std::uint64_t step, double time, doub
 
 void ParticipantLink::send_done(std::uint64_t step, double time) { send(make_signal(MessageType::done, role_, step, time)); }
 
+std::optional<CheckpointRequest> ParticipantLink::checkpoint_due(std::uint64_t step) {
+  // Requests of steps this solver has passed cannot be honoured any more; the
+  // coupler sends each in time (checkpoint_lead), so none is expected here.
+  while (!checkpoint_requests_.empty() && checkpoint_requests_.front().step < step)
+    checkpoint_requests_.erase(checkpoint_requests_.begin());
+  if (checkpoint_requests_.empty() || checkpoint_requests_.front().step != step) return std::nullopt;
+  CheckpointRequest request = std::move(checkpoint_requests_.front());
+  checkpoint_requests_.erase(checkpoint_requests_.begin());
+  return request;
+}
+
+void ParticipantLink::report_checkpoint(std::uint64_t step, double time,
+                                        const std::vector<std::filesystem::path>& files) {
+  CheckpointPart part;
+  for (const std::filesystem::path& file : files)
+    part.files.push_back({file.filename().string(), std::filesystem::file_size(file), common::file_crc32(file)});
+  send(make_checkpoint_written(role_, step, time, part));
+}
+
 void ParticipantLink::send_error(const std::string& text) noexcept {
   try {
     send(make_text_message(MessageType::error, role_, last_step_, last_time_, text));
@@ -157,6 +179,10 @@ InMessage ParticipantLink::receive_expected(MessageType expected, std::uint64_t 
       throw CouplingError(to_string(role_) + ": the coupler reports: " + parse_text(message));
     if (type == MessageType::timestep_update && expected != MessageType::start) {
       held_change_ = parse_dt_change(message);
+      continue;
+    }
+    if (type == MessageType::checkpoint && expected != MessageType::start) {
+      checkpoint_requests_.push_back(parse_checkpoint_request(message));
       continue;
     }
     if (held_change_ && expected != MessageType::start && step >= held_change_->effective_step) {

@@ -32,6 +32,8 @@ std::string to_string(MessageType type) {
     case MessageType::ping: return "ping";
     case MessageType::pong: return "pong";
     case MessageType::done: return "done";
+    case MessageType::checkpoint: return "checkpoint";
+    case MessageType::checkpoint_written: return "checkpoint_written";
   }
   return "type#" + std::to_string(static_cast<int>(type));
 }
@@ -53,7 +55,7 @@ std::optional<Role> parse_role(const std::string& name) {
 }
 
 bool is_known_role(std::uint8_t raw) { return raw <= 2; }
-bool is_known_message_type(std::uint16_t raw) { return raw >= 1 && raw <= 10; }
+bool is_known_message_type(std::uint16_t raw) { return raw >= 1 && raw <= 12; }
 bool is_known_dtype(std::uint8_t raw) { return raw >= 1 && raw <= 3; }
 
 }  // namespace fdcosim::protocol

@@ -6,13 +6,22 @@
 //                                                     FE only: int64[N] node ids, float64[3N] node coordinates,
 //                                                     int64[4Q] outer-surface quads (0-based indices into the nodes)
 //  start            coupler      0 / 0                float64[3] {dt, end time, timeout}, int64[3] {n_steps,
-//                                                     subcycles, n interface vertices}, text output dir;
-//                                                     to the DEM also int64[3T] triangles, float64[3V] vertex coordinates
+//                                                     subcycles, n interface vertices}, text output dir,
+//                                                     int64[3T] triangles, float64[3V] vertex coordinates,
+//                                                     float64[V or 0] vertex masses (these three: DEM only,
+//                                                     else empty), int64[1] resume step, float64[1] resume
+//                                                     time, text resume file (a resumed run: the step it
+//                                                     continues from and this solver's part of the checkpoint;
+//                                                     0, 0, "" for a fresh run)
 //  positions        fe | coupler n / t_n              float64[3K] positions, float64[3K] velocities,
 //                                                     optional float64[<=8] monitor (FE: pull displacement, pull force)
 //  forces           dem | coupler n / t_n             float64[3K] forces
 //  timestep_update  fe | dem     any                  float64[1] new stable dt
 //                   coupler      effective step m     float64[1] new coupling dt, int64[3] {m, n_steps, subcycles}
+//  checkpoint       coupler      m / t_m              text directory: write the state at the start of step m
+//                                                     there (sent with the data of step m - 1, checkpoint_lead)
+//  checkpoint_written fe | dem   m / t_m              text file names (inside that directory, one per line),
+//                                                     int64[2F] {bytes, crc32} of each file
 //  error, stop      any          where it happened    text
 //  ping, pong, done any          -                    none
 #pragma once
@@ -67,7 +76,40 @@ struct StartInfo {
   /// interface springs S_v (sum over its contacts of N_v k) keep the coupling
   /// stable for dt < 2 / sqrt(max_v S_v / m_v) (InterfaceMap::vertex_masses).
   std::vector<double> vertex_masses;
+  /// A resumed run (fdcosim run --resume): the step it continues from (its
+  /// time exactly as the checkpoint stored it) and the file of this solver's
+  /// part of the checkpoint. dt and n_steps are then those of that step on.
+  std::uint64_t resume_step = 0;
+  double resume_time = 0.0;
+  std::string resume_file;  ///< empty: a fresh run from step 0
+  bool resumed() const { return !resume_file.empty(); }
 };
+
+/// The coupler asks for the state at the start of `step` (before any of its
+/// work), written into `directory`.
+struct CheckpointRequest {
+  std::uint64_t step = 0;
+  std::string directory;
+};
+
+/// One file of a solver's part of a checkpoint: a name inside the request's
+/// directory, its size and its CRC-32, which the checkpoint's manifest
+/// records and a resume checks.
+struct CheckpointFile {
+  std::string name;
+  std::uint64_t bytes = 0;
+  std::uint32_t crc32 = 0;
+};
+/// A solver's part of a checkpoint: its files (its state, and copies of its
+/// outputs as they were at that step when it keeps them so).
+struct CheckpointPart {
+  std::vector<CheckpointFile> files;
+};
+
+/// Steps ahead that a checkpoint request reaches each solver: the one of
+/// step m comes with the data of step m - 1, so that the DEM knows before it
+/// prepares step m's grain forces and the FE before it sends positions(m).
+inline constexpr std::uint64_t checkpoint_lead = 1;
 
 /// The coupler's answer to a timestep update: from step `effective_step` on,
 /// everyone advances by `dt`.
@@ -98,6 +140,8 @@ OutMessage make_positions(Role sender, std::uint64_t step, double time, OutFrame
 OutMessage make_forces(Role sender, std::uint64_t step, double time, OutFrame forces);
 OutMessage make_stable_dt_update(Role sender, std::uint64_t step, double time, double stable_dt);
 OutMessage make_dt_change(const DtChange& change, double time);
+OutMessage make_checkpoint_request(const CheckpointRequest& request, double time);
+OutMessage make_checkpoint_written(Role sender, std::uint64_t step, double time, const CheckpointPart& part);
 /// error or stop, with its text.
 OutMessage make_text_message(MessageType type, Role sender, std::uint64_t step, double time, std::string text);
 /// ping, pong or done.
@@ -110,6 +154,8 @@ PositionsView parse_positions(const InMessage& message);
 ArrayView<double> parse_forces(const InMessage& message);
 double parse_stable_dt_update(const InMessage& message);
 DtChange parse_dt_change(const InMessage& message);
+CheckpointRequest parse_checkpoint_request(const InMessage& message);
+CheckpointPart parse_checkpoint_written(const InMessage& message);
 std::string parse_text(const InMessage& message);
 
 /// Runs the parser of the message's type, so a message that passes is

@@ -20,6 +20,14 @@
 //   }
 //   link.send_done(link.n_steps(), t);
 //
+// Checkpoints (coupler/README.md, "Checkpoints and resume"): at the top of
+// step n, before any of its work, a solver asks checkpoint_due(n); when the
+// coupler asked for one, it writes its state of the start of step n into the
+// request's directory (files of its own, each written atomically) and calls
+// report_checkpoint(). A resumed run's START says so (start.resumed()): the
+// solver loads start.resume_file and its loop begins at start.resume_step
+// with t = start.resume_time.
+//
 // Failure: receive_* and hello() throw PeerStopped when the coupler stops the
 // run (the partner failed, the user pressed Ctrl-C, ...) and CouplingError
 // when the coupler refuses this solver, reports an error, sends garbage or
@@ -36,6 +44,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -119,6 +128,15 @@ class ParticipantLink {
   void send_timestep_update(std::uint64_t step, double time, double new_stable_dt);
   /// The last step is done; call once after the loop.
   void send_done(std::uint64_t step, double time);
+  /// The checkpoint the coupler asked for at the start of `step`, if any (it
+  /// arrives with the data of step - 1, checkpoint_lead). Ask once per step,
+  /// in order; a request is handed out once.
+  std::optional<CheckpointRequest> checkpoint_due(std::uint64_t step);
+  /// This solver's part of the checkpoint of `step` is written: `files`,
+  /// complete files inside the request's directory. Sends their names, sizes
+  /// and CRC-32s to the coupler, which completes the checkpoint when every
+  /// part is in.
+  void report_checkpoint(std::uint64_t step, double time, const std::vector<std::filesystem::path>& files);
   /// This solver failed; the coupler stops the run. Never throws.
   void send_error(const std::string& text) noexcept;
 
@@ -153,6 +171,7 @@ class ParticipantLink {
   zmq::socket_t socket_;
   StartInfo start_;
   std::optional<DtChange> held_change_;  // arrived, effective from a later step
+  std::vector<CheckpointRequest> checkpoint_requests_;  // arrived, in step order
   double silence_timeout_;
   BufferPool<double> pool_;
   std::uint64_t last_step_ = 0;

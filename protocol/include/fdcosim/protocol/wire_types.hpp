@@ -10,7 +10,7 @@ namespace fdcosim::protocol {
 
 /// Version of the message schema below. Bumped whenever the layout of the
 /// header or of any payload changes; peers of another version are refused.
-inline constexpr std::uint16_t protocol_version = 1;
+inline constexpr std::uint16_t protocol_version = 2;
 
 /// The four bytes every header frame starts with.
 inline constexpr char signature[4] = {'F', 'D', 'C', 'S'};
@@ -30,6 +30,8 @@ enum class MessageType : std::uint16_t {
   ping = 8,             ///< coupler -> participant: are you there?
   pong = 9,             ///< participant -> coupler: yes
   done = 10,            ///< participant -> coupler: I finished the last step
+  checkpoint = 11,      ///< coupler -> participant: write your checkpoint of the start of this step
+  checkpoint_written = 12,  ///< participant -> coupler: my part of that checkpoint is on the disk
 };
 
 /// Element type of a payload frame. The numbers are on the wire.
