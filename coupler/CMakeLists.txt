@@ -7,9 +7,11 @@ add_library(fdcosim_coupler
   src/timeline.cpp
   src/trace.cpp
   src/coupler.cpp
+  src/checkpoint_store.cpp
+  src/coupler_checkpoint.cpp
   src/replay.cpp)
 target_include_directories(fdcosim_coupler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fdcosim_coupler PUBLIC fdcosim_protocol fdcosim_case PRIVATE fdcosim_common)
+target_link_libraries(fdcosim_coupler PUBLIC fdcosim_protocol fdcosim_case PRIVATE fdcosim_common nlohmann_json::nlohmann_json)
 target_sources(fdcosim_coupler PRIVATE src/endpoints.cpp)
 fdcosim_build_options(fdcosim_coupler)
 
@@ -30,7 +32,8 @@ add_library(fdcosim_launcher
   src/delegated_commands.cpp
   src/stage_cache.cpp
   src/stage_pipeline.cpp
-  src/case_overrides.cpp)
+  src/case_overrides.cpp
+  src/resume.cpp)
 target_include_directories(fdcosim_launcher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fdcosim_launcher PUBLIC fdcosim_coupler fdcosim_case PRIVATE PkgConfig::TOMLPP)
 fdcosim_build_options(fdcosim_launcher)

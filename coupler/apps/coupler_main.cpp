@@ -18,7 +18,7 @@ std::atomic<bool> interrupted{false};
 extern "C" void on_signal(int) { interrupted = true; }
 
 const char* usage =
-    "usage: fdcosim-coupler --case CASE [--endpoint EP] [--out DIR]\n"
+    "usage: fdcosim-coupler --case CASE [--endpoint EP] [--out DIR] [--resume CHECKPOINT]\n"
     "       fdcosim-coupler --check CASE\n"
     "       fdcosim-coupler --replay TRACE.h5 --role fe|dem [--endpoint EP] [--timeout S] [--tolerance X]\n"
     "\n"
@@ -31,13 +31,15 @@ const char* usage =
     "  --case CASE       case folder holding case.toml, or a .toml file\n"
     "  --endpoint EP     bind EP instead of the case's endpoint\n"
     "  --out DIR         output folder (default: the case's [output] dir)\n"
+    "  --resume FOLDER   continue from this complete checkpoint folder (DIR/checkpoints/step-N;\n"
+    "                    `fdcosim run CASE --resume` finds and checks it)\n"
     "  --check CASE      validate [case], [coupling], [output] and exit\n"
     "  --replay TRACE    replay a recorded trace.h5 to one live solver (--role)\n"
     "  --tolerance X     with --replay: exit 1 if the solver differs by more than X\n"
     "  --help, --version\n";
 
 struct Arguments {
-  std::string case_path, endpoint, out, check, replay, role, tolerance;
+  std::string case_path, endpoint, out, check, replay, role, tolerance, resume;
   double timeout = 10.0;
 };
 
@@ -61,6 +63,8 @@ Arguments parse(int argc, char** argv) {
       a.endpoint = value(i);
     } else if (arg == "--out") {
       a.out = value(i);
+    } else if (arg == "--resume") {
+      a.resume = value(i);
     } else if (arg == "--check") {
       a.check = value(i);
     } else if (arg == "--replay") {
@@ -111,6 +115,10 @@ int couple(const Arguments& a) {
   config.trace_path = out / "trace.h5";
   config.progress = &std::cout;
   config.interrupted = &interrupted;
+  config.checkpoint = coupler::read_checkpoint_settings(root);
+  config.checkpoint_root = out / "checkpoints";
+  config.case_file = file.file();
+  config.resume_from = a.resume;
   std::string endpoint = a.endpoint.empty() ? config.coupling.endpoint : a.endpoint;
   if (endpoint.empty()) endpoint = coupler::default_endpoint(out);
   zmq::context_t context(1);
@@ -127,7 +135,8 @@ int check(const std::string& path) {
   const auto case_settings = coupler::read_case_settings(root);
   const bool coupled = case_settings.has(protocol::Role::fe) && case_settings.has(protocol::Role::dem);
   coupler::read_coupling_settings(root, coupled);
-  std::cout << file.file().string() << ": [case], [coupling], [output] are valid" << std::endl;
+  coupler::read_checkpoint_settings(root);
+  std::cout << file.file().string() << ": [case], [coupling], [checkpoint], [output] are valid" << std::endl;
   return 0;
 }
 

@@ -19,7 +19,7 @@ std::atomic<int> signal_received{0};
 extern "C" void on_signal(int number) { signal_received = number; }
 
 const char* usage =
-    "usage: fdcosim run CASE [--set KEY=VALUE ...] [--out DIR] [--stage-cache DIR] [--fresh]\n"
+    "usage: fdcosim run CASE [--set KEY=VALUE ...] [--out DIR] [--stage-cache DIR] [--fresh] [--resume [DIR]]\n"
     "       fdcosim check CASE [--set KEY=VALUE ...]\n"
     "       fdcosim calibrate CASE --target-peak-force N [--key KEY] [--set KEY=VALUE ...] [--tolerance 0.02]\n"
     "                         [--bounds 15,45] [--max-runs 8] [--out DIR] [--stage-cache DIR]   (a pull-out)\n"
@@ -49,6 +49,10 @@ const char* usage =
     "  --stage-cache DIR  where the stages of a multi-stage case are saved and reused\n"
     "         (default: $XDG_CACHE_HOME/fdcosim/stages, else ~/.cache/fdcosim/stages)\n"
     "  --fresh    redo every stage even if a saved one has the same inputs\n"
+    "  --resume [DIR]  continue a coupled run that stopped (killed, a lost host) from the newest\n"
+    "         complete checkpoint in DIR/checkpoints (DIR: the run's output folder, default --out or\n"
+    "         the case's); the case must have [checkpoint] and be unchanged in every key that\n"
+    "         changes the run (README, \"Checkpoints and resume\")\n"
     "  --set KEY=VALUE  run (or check) a variant of the case without editing it; repeatable.\n"
     "         KEY is a dotted path (fe.pull.speed; missing tables are created), VALUE a TOML\n"
     "         value (0.01, \"kondner\", true, [1.0, 2.0]; a bare word is a string). The case\n"
@@ -102,6 +106,9 @@ int main(int argc, char** argv) {
         options.out = argv[++i];
       } else if (arg == "--stage-cache" && i + 1 < argc && command == "run") {
         options.stage_cache = std::filesystem::absolute(argv[++i]);
+      } else if (arg == "--resume" && command == "run") {
+        options.resume = true;
+        if (i + 1 < argc && std::strncmp(argv[i + 1], "--", 2) != 0) options.out = argv[++i];
       } else if (arg == "--fresh" && command == "run") {
         options.fresh_stages = true;
       } else if (arg == "--set") {

@@ -13,6 +13,9 @@
 
 #include <zmq_addon.hpp>
 
+#include "fdcosim/common/durable_file.hpp"
+#include "fdcosim/coupler/checkpoint_store.hpp"
+#include "fdcosim/coupler/coupler_checkpoint.hpp"
 #include "fdcosim/coupler/endpoints.hpp"
 #include "fdcosim/coupler/interface_map.hpp"
 #include "fdcosim/coupler/timeline.hpp"
@@ -64,6 +67,35 @@ struct Peer {
   Clock::time_point last_heard;
 };
 
+/// A checkpoint asked for and not yet complete.
+struct PendingCheckpoint {
+  std::filesystem::path folder;  // the .partial folder
+  std::map<Role, std::vector<protocol::CheckpointFile>> parts;
+  Clock::time_point asked;
+};
+
+/// A timestep change and the step of the solver message that caused it
+/// (a checkpoint of step m keeps the changes caused before m).
+struct DtChangeRecord {
+  TraceDtChange change;
+  std::uint64_t cause_step;
+};
+struct StableDtRecord {
+  Role role;
+  double stable_dt;
+  std::uint64_t cause_step;
+};
+
+/// Steps of exchanged arrays kept for a pending checkpoint's crossing
+/// messages: the lags are at most 2, and the coupler part is written at most
+/// a few steps after its cut.
+constexpr std::uint64_t kRecentSteps = 8;
+
+template <class Map>
+void keep_recent(Map& map, std::uint64_t newest) {
+  while (!map.empty() && map.begin()->first + kRecentSteps < newest) map.erase(map.begin());
+}
+
 }  // namespace
 
 /// Everything one run changes; lives only inside Coupler::run().
@@ -92,6 +124,22 @@ struct Coupler::Run {
   std::vector<double> extrapolated_forces;  // f_n + L (f_n - f_{n-1}), for lag_compensation
   std::vector<double> node_prediction;      // x_n + dt v_n, for lag_compensation (pipelined)
   std::vector<std::string> refusals;
+  // Checkpoints: the store, the decisions by step, those in progress, and
+  // what the coupler's part of each needs (coupler_checkpoint.hpp).
+  std::optional<CheckpointStore> store;
+  std::map<std::uint64_t, bool> checkpoint_decisions;
+  std::map<std::uint64_t, PendingCheckpoint> pending_checkpoints;
+  Clock::time_point last_checkpoint_decision = Clock::now();
+  std::uint64_t resume_step = 0;
+  std::size_t checkpoints_written = 0;
+  double initial_dt = 0.0;
+  std::uint64_t initial_n_steps = 0;
+  std::uint32_t initial_subcycles = 1;
+  std::vector<DtChangeRecord> dt_history;
+  std::vector<StableDtRecord> stable_history;
+  std::map<std::uint64_t, std::vector<double>> recent_fe_forces;  // node forces sent, by FE step
+  std::map<std::uint64_t, std::array<std::vector<double>, 2>> recent_dem_positions;  // vertex x, v sent
+  std::map<std::uint64_t, std::vector<double>> recent_dem_forces;  // vertex forces received, by DEM step
   Clock::time_point begin = Clock::now();
   Clock::time_point start_time;
   Clock::time_point last_ping;
@@ -101,6 +149,8 @@ struct Coupler::Run {
   Run(Coupler& c)
       : coupler(c), config(c.config_), log(c.config_.log ? *c.config_.log : std::cerr) {
     for (Role role : config.participants) peers.emplace(role, Peer(role));
+    if (config.checkpoint.enabled() || !config.resume_from.empty())
+      store.emplace(config.checkpoint_root, config.checkpoint.keep);
   }
 
   double heartbeat() const { return std::min(0.25, config.coupling.timeout / 4.0); }
@@ -151,6 +201,10 @@ struct Coupler::Run {
   /// applies from this step on; for the DEM, from the next step on, since it
   /// prepares step n + 1's grain forces before positions(n + 1) arrive.
   void send_data(Peer& peer, std::uint64_t step, const protocol::OutMessage& message) {
+    const std::uint64_t cut = step + protocol::checkpoint_lead;
+    if (checkpoint_wanted(cut))
+      send(peer, protocol::make_checkpoint_request({cut, pending_checkpoints.at(cut).folder.string()},
+                                                   timeline->time_of(cut)));
     if (peer.dt_change_pending && step + protocol::dt_change_lead(peer.role) >= pending_change.effective_step) {
       protocol::DtChange change = pending_change;
       change.subcycles = peer.role == Role::fe ? fe_subcycles : 1;
@@ -164,6 +218,134 @@ struct Coupler::Run {
     Peer stranger;
     stranger.routing_id = routing_id;
     try_send(stranger, protocol::make_text_message(MessageType::error, Role::coupler, 0, 0.0, text));
+  }
+
+  // ---- checkpoints ---------------------------------------------------------
+
+  /// Whether step `m` gets a checkpoint; decided once, when the first
+  /// solver's data of step m - 1 leaves, and then the same for the other.
+  bool checkpoint_wanted(std::uint64_t m) {
+    if (!config.checkpoint.enabled() || m <= resume_step || m >= n_steps) return false;
+    if (const auto it = checkpoint_decisions.find(m); it != checkpoint_decisions.end()) return it->second;
+    const bool wanted = (config.checkpoint.every_steps > 0 && m % config.checkpoint.every_steps == 0) ||
+                        (config.checkpoint.every_seconds > 0.0 &&
+                         seconds_since(last_checkpoint_decision) >= config.checkpoint.every_seconds);
+    if (wanted) {
+      last_checkpoint_decision = Clock::now();
+      try {
+        pending_checkpoints[m] = {store->begin(m), {}, Clock::now()};
+      } catch (const std::exception& error) {
+        fail(std::string("checkpoint of step ") + std::to_string(m) + ": " + error.what());
+      }
+    }
+    checkpoint_decisions[m] = wanted;
+    keep_recent(checkpoint_decisions, m);
+    return wanted;
+  }
+
+  void on_checkpoint_written(Peer& peer, const InMessage& message) {
+    const std::uint64_t m = message.header.step;
+    const auto it = pending_checkpoints.find(m);
+    if (it == pending_checkpoints.end() || it->second.parts.count(peer.role))
+      fail_peer(peer.role, "reported a checkpoint of step " + std::to_string(m) + " that the coupler did not ask for");
+    protocol::CheckpointPart part = protocol::parse_checkpoint_written(message);
+    if (part.files.empty()) fail_peer(peer.role, "reported a checkpoint of step " + std::to_string(m) + " without files");
+    it->second.parts[peer.role] = std::move(part.files);
+    if (it->second.parts.size() == 2) complete_checkpoint(m);
+  }
+
+  /// The last value a solver reported before step m (its hello's otherwise).
+  double stable_dt_before(Role role, std::uint64_t m) const {
+    double stable_dt = peers.at(role).hello.stable_dt;
+    for (const StableDtRecord& record : stable_history)
+      if (record.role == role && record.cause_step < m) stable_dt = record.stable_dt;
+    return stable_dt;
+  }
+
+  /// Both solvers have written their parts of step m, so everything they
+  /// sent before m has arrived (each peer's messages come in order): the
+  /// coupler writes its part and the manifest.
+  void complete_checkpoint(std::uint64_t m) {
+    PendingCheckpoint pending = std::move(pending_checkpoints.at(m));
+    pending_checkpoints.erase(m);
+    CouplerCheckpoint state;
+    state.step = m;
+    state.time = timeline->time_of(m);
+    state.initial_dt = initial_dt;
+    state.initial_n_steps = initial_n_steps;
+    state.initial_subcycles = initial_subcycles;
+    for (const DtChangeRecord& record : dt_history)
+      if (record.cause_step < m) state.dt_changes.push_back(record.change);
+    state.fe_stable_dt = stable_dt_before(Role::fe, m);
+    state.dem_stable_dt = stable_dt_before(Role::dem, m);
+    state.scheme = to_string(config.coupling.scheme);
+    for (std::uint64_t k = m; k < m + force_lag() && k < n_steps; ++k) state.fe_forces[k] = recent_fe_forces.at(k);
+    for (std::uint64_t k = m; k < m + position_lag() && k < n_steps; ++k) {
+      state.dem_positions[k] = recent_dem_positions.at(k)[0];
+      state.dem_velocities[k] = recent_dem_positions.at(k)[1];
+    }
+    if (config.coupling.lag_compensation && force_lag() > 0 && m > 0) state.previous_dem_forces = recent_dem_forces.at(m - 1);
+    try {
+      write_coupler_checkpoint(pending.folder / "coupler_state.h5", state);
+      common::copy_file_atomically(config.case_file, pending.folder / "case.toml");
+      CheckpointManifest manifest;
+      manifest.step = m;
+      manifest.time = state.time;
+      manifest.case_crc32 = common::file_crc32(pending.folder / "case.toml");
+      manifest.code_version = FDCOSIM_VERSION;
+      for (const char* name : {"coupler_state.h5", "case.toml"}) {
+        const std::filesystem::path path = pending.folder / name;
+        manifest.parts["coupler"].push_back({name, std::filesystem::file_size(path), common::file_crc32(path)});
+      }
+      manifest.parts["fe"] = pending.parts.at(Role::fe);
+      manifest.parts["dem"] = pending.parts.at(Role::dem);
+      std::uintmax_t bytes = 0;
+      for (const auto& [name, files] : manifest.parts)
+        for (const auto& file : files) bytes += file.bytes;
+      const std::filesystem::path folder = store->complete(manifest);
+      ++checkpoints_written;
+      log << "fdcosim-coupler: checkpoint of step " << m << " (t = " << format_time(state.time) << " s) in "
+          << folder.string() << ": " << bytes / 1e6 << " MB, " << seconds_since(pending.asked)
+          << " s from the request to the manifest" << std::endl;
+    } catch (const std::exception& error) {
+      fail(std::string("the checkpoint of step ") + std::to_string(m) + " could not be written (" + error.what() +
+           "); the previous checkpoints are intact");
+    }
+  }
+
+  void remember_sent_fe_forces(std::uint64_t step, const std::vector<double>& node_forces) {
+    if (!config.checkpoint.enabled() || force_lag() == 0) return;
+    recent_fe_forces[step] = node_forces;
+    keep_recent(recent_fe_forces, step);
+  }
+
+  /// A resumed run: the coupler's part read back, the counters at the cut,
+  /// and the changes still to announce.
+  /// Returns the run's length and FE subcycles in effect at the cut, for START.
+  std::pair<std::uint64_t, std::uint32_t> restore_from_checkpoint(const CouplerCheckpoint& state) {
+    resume_step = state.step;
+    timeline.emplace(state.initial_dt);
+    initial_dt = state.initial_dt;
+    initial_n_steps = n_steps = state.initial_n_steps;
+    initial_subcycles = fe_subcycles = state.initial_subcycles;
+    std::pair<std::uint64_t, std::uint32_t> at_cut{n_steps, fe_subcycles};
+    for (const TraceDtChange& change : state.dt_changes) {
+      timeline->change_dt(change.effective_step, change.dt);
+      dt_history.push_back({change, 0});
+      n_steps = change.n_steps;
+      fe_subcycles = change.fe_subcycles;
+      if (change.effective_step <= state.step) {
+        at_cut = {change.n_steps, change.fe_subcycles};
+      } else {
+        pending_change = {change.dt, change.effective_step, change.n_steps, 1};
+        for (auto& [role, p] : peers) p.dt_change_pending = true;
+      }
+    }
+    peers.at(Role::fe).hello.stable_dt = state.fe_stable_dt;
+    peers.at(Role::dem).hello.stable_dt = state.dem_stable_dt;
+    fe_positions_received = dem_positions_sent = dem_forces_received = fe_forces_sent = state.step;
+    if (!state.previous_dem_forces.empty()) previous_dem_forces = state.previous_dem_forces;
+    return at_cut;
   }
 
   // ---- handshake -----------------------------------------------------------
@@ -210,17 +392,39 @@ struct Coupler::Run {
       end_time = *config.coupling.end_time;
       n_steps = steps_to_reach(end_time, 0.0, step.dt);
     }
+    initial_dt = step.dt;
+    initial_n_steps = n_steps;
+    initial_subcycles = fe_subcycles;
 
     protocol::StartInfo start;
     start.dt = step.dt;
+    start.n_steps = n_steps;
+    start.subcycles = fe_subcycles;
+    std::optional<CouplerCheckpoint> resumed;
+    std::optional<CheckpointManifest> manifest;
+    if (!config.resume_from.empty()) {
+      try {
+        manifest = read_checkpoint_manifest(config.resume_from);
+        resumed = read_coupler_checkpoint(config.resume_from / "coupler_state.h5");
+      } catch (const std::exception& error) {
+        fail(std::string("cannot resume: ") + error.what());
+      }
+      if (config.coupling.n_steps) end_time = static_cast<double>(*config.coupling.n_steps) * resumed->initial_dt;
+      const auto [n_at_cut, subcycles_at_cut] = restore_from_checkpoint(*resumed);
+      start.dt = timeline->dt_of(resume_step);
+      start.n_steps = n_at_cut;
+      start.subcycles = subcycles_at_cut;
+      start.resume_step = resume_step;
+      start.resume_time = resumed->time;
+    }
     start.end_time = end_time;
     start.timeout = config.coupling.timeout;
-    start.n_steps = n_steps;
     start.output_dir = config.output_dir;
-    start.subcycles = fe_subcycles;
     start.n_vertices = map->n_nodes();
+    if (manifest) start.resume_file = (config.resume_from / manifest->parts.at("fe").front().name).string();
     send(fe, protocol::make_start(start));
     start.subcycles = 1;
+    if (manifest) start.resume_file = (config.resume_from / manifest->parts.at("dem").front().name).string();
     start.n_vertices = map->n_vertices();
     start.triangles = map->triangles();
     start.vertex_coordinates.resize(3 * map->n_vertices());
@@ -238,6 +442,9 @@ struct Coupler::Run {
     }
     started = true;
     start_time = Clock::now();
+    if (resumed)
+      log << "fdcosim-coupler: resumed from the checkpoint of step " << resume_step << " (t = "
+          << format_time(resumed->time) << " s) in " << config.resume_from.string() << std::endl;
     log << "fdcosim-coupler: coupling dt = " << step.dt << " s (" << to_string(config.coupling.scheme)
         << " scheme, FE subcycles " << fe_subcycles << "), " << n_steps << " steps to t = " << end_time << " s, "
         << map->n_triangles() << " interface triangles over " << map->n_vertices() << " vertices" << std::endl;
@@ -246,6 +453,13 @@ struct Coupler::Run {
           << " is above 1: the steps are past the stable steps the solvers reported (a stability study; each "
              "solver's detector stops a blow-up)"
           << std::endl;
+    if (resumed) {
+      // What crossed the cut, sent again as it was.
+      for (const auto& [k, node_forces] : resumed->fe_forces) send_node_forces(k, node_forces);
+      for (const auto& [k, positions] : resumed->dem_positions)
+        send_vertex_positions(k, positions, resumed->dem_velocities.at(k));
+      return;
+    }
     // The lagged schemes start with what a solver would have had before the
     // run: zero forces, and the pipe at rest where its hello put it.
     for (std::uint64_t step = 0; step < std::min<std::uint64_t>(force_lag(), n_steps); ++step)
@@ -308,6 +522,24 @@ struct Coupler::Run {
       map->nodes_to_vertices(node_velocities, velocities->data());
     else
       std::fill(velocities->begin(), velocities->end(), 0.0);
+    send_vertex_positions(step, std::move(positions), std::move(velocities));
+  }
+
+  void send_vertex_positions(std::uint64_t step, const std::vector<double>& positions,
+                             const std::vector<double>& velocities) {
+    auto p = pool.acquire(positions.size());
+    auto v = pool.acquire(velocities.size());
+    std::copy(positions.begin(), positions.end(), p->begin());
+    std::copy(velocities.begin(), velocities.end(), v->begin());
+    send_vertex_positions(step, std::move(p), std::move(v));
+  }
+
+  void send_vertex_positions(std::uint64_t step, std::shared_ptr<std::vector<double>> positions,
+                             std::shared_ptr<std::vector<double>> velocities) {
+    if (config.checkpoint.enabled() && position_lag() > 0) {
+      recent_dem_positions[step] = {*positions, *velocities};
+      keep_recent(recent_dem_positions, step);
+    }
     record("dem/positions", step, positions->data(), positions->size());
     record("dem/velocities", step, velocities->data(), velocities->size());
     dem_positions_sent = step + 1;
@@ -325,6 +557,10 @@ struct Coupler::Run {
                                std::to_string(map->n_vertices()) + " interface vertices");
     record("dem/forces", n, forces.data(), forces.size());
     dem_forces_received = n + 1;
+    if (config.checkpoint.enabled() && config.coupling.lag_compensation) {
+      recent_dem_forces[n].assign(forces.begin(), forces.end());
+      keep_recent(recent_dem_forces, n);
+    }
     // Serial: these forces drive the FE through step n. Parallel: the FE is
     // already computing step n, so they drive step n + 1; pipelined: n + 2.
     const std::uint64_t fe_step = n + force_lag();
@@ -349,14 +585,26 @@ struct Coupler::Run {
       map->vertices_to_nodes(vertex_forces, node_forces->data());
     else
       std::fill(node_forces->begin(), node_forces->end(), 0.0);
+    send_node_forces(step, std::move(node_forces));
+  }
+
+  void send_node_forces(std::uint64_t step, const std::vector<double>& forces) {
+    auto node_forces = pool.acquire(forces.size());
+    std::copy(forces.begin(), forces.end(), node_forces->begin());
+    send_node_forces(step, std::move(node_forces));
+  }
+
+  void send_node_forces(std::uint64_t step, std::shared_ptr<std::vector<double>> node_forces) {
+    remember_sent_fe_forces(step, *node_forces);
     record("fe/forces", step, node_forces->data(), node_forces->size());
     fe_forces_sent = step + 1;
     send_data(peers.at(Role::fe), step,
               protocol::make_forces(Role::coupler, step, timeline->time_of(step), OutFrame::float64(node_forces)));
   }
 
-  void on_stable_dt(Peer& peer, double stable_dt) {
+  void on_stable_dt(Peer& peer, double stable_dt, std::uint64_t cause_step) {
     peer.hello.stable_dt = stable_dt;
+    stable_history.push_back({peer.role, stable_dt, cause_step});
     const CouplingStep step = choose_coupling_step(peers.at(Role::fe).hello.stable_dt, peers.at(Role::dem).hello.stable_dt,
                                                    config.coupling.safety, config.coupling.fe_subcycling);
     const bool lowers = step.dt < timeline->current_dt() * (1.0 - 1e-12);
@@ -377,6 +625,7 @@ struct Coupler::Run {
     if (!config.coupling.n_steps) n_steps = m + steps_to_reach(end_time, timeline->time_of(m), new_dt);
     pending_change = {new_dt, m, n_steps, 1};
     for (auto& [role, p] : peers) p.dt_change_pending = true;
+    dt_history.push_back({{m, new_dt, n_steps, fe_subcycles}, cause_step});
     if (trace) trace->record_dt_change({m, new_dt, n_steps, fe_subcycles});
     log << "fdcosim-coupler: " << protocol::to_string(peer.role) << " stable dt now " << stable_dt
         << " s: coupling dt " << new_dt << " s from step " << m << " (FE subcycles " << fe_subcycles << ", "
@@ -449,7 +698,9 @@ struct Coupler::Run {
       case MessageType::forces:
         if (peer->role != Role::dem) break;
         return on_dem_forces(message);
-      case MessageType::timestep_update: return on_stable_dt(*peer, protocol::parse_stable_dt_update(message));
+      case MessageType::timestep_update:
+        return on_stable_dt(*peer, protocol::parse_stable_dt_update(message), message.header.step);
+      case MessageType::checkpoint_written: return on_checkpoint_written(*peer, message);
       case MessageType::done: return on_done(*peer, message);
       default: break;
     }
@@ -517,6 +768,9 @@ struct Coupler::Run {
   }
 
   CouplerSummary execute() {
+    if (!config.resume_from.empty() && config.coupling.trace)
+      throw CouplerFailure("[coupling] trace = true: a resumed run cannot continue its trace (a killed run's trace.h5 "
+                           "may be torn); resume with --set coupling.trace=false");
     if (peers.size() != 2 || !peers.count(Role::fe) || !peers.count(Role::dem))
       throw CouplerFailure("the coupler couples one fe and one dem participant; a case with one participant runs "
                            "that solver alone, without the coupler");

@@ -8,7 +8,9 @@
 #include "fdcosim/launcher/case_check.hpp"
 #include "fdcosim/launcher/commands.hpp"
 #include "fdcosim/launcher/programs.hpp"
+#include "fdcosim/coupler/settings.hpp"
 #include "fdcosim/launcher/report.hpp"
+#include "fdcosim/launcher/resume.hpp"
 #include "fdcosim/launcher/stage_runs.hpp"
 #include "fdcosim/launcher/supervisor.hpp"
 
@@ -34,6 +36,18 @@ int run_case(const RunOptions& options) {
   const std::optional<ReportCommand> report = read_report_command(file.root(), tools_dir(options.bin_dir));
   const std::vector<StagePlan> stages = read_stage_plans(file.root());
   RunPlan main_run;
+  if (options.resume) {
+    const std::filesystem::path results =
+        options.out ? *options.out : coupler::read_case_settings(file.root()).output_dir;
+    if (coupler::read_coupling_settings(file.root(), true).trace)
+      throw std::runtime_error("[coupling] trace = true: a resumed run cannot continue its trace (a killed run's "
+                               "trace.h5 may be torn); resume with --set coupling.trace=false");
+    const coupler::ResumePoint point = choose_resume_point(results, resolved.file_for(results), std::cout);
+    coupler::remove_checkpoints_after(point.folder.parent_path(), point.manifest.step);
+    std::cout << "fdcosim: resuming from the checkpoint of step " << point.manifest.step << " (t = "
+              << point.manifest.time << " s) in " << point.folder.string() << std::endl;
+    main_run.resume_from = point.folder;
+  }
   if (!stages.empty()) {
     const PreparedStages prepared = run_stages(options, resolved, file, stages);
     if (prepared.status != 0) return prepared.status;

@@ -123,11 +123,30 @@ CouplingSettings read_coupling_settings(const casefile::Section& root, bool coup
   return settings;
 }
 
+CheckpointSettings read_checkpoint_settings(const casefile::Section& root) {
+  CheckpointSettings settings;
+  const std::optional<casefile::Section> section = root.optional_section("checkpoint");
+  if (!section) return settings;
+  settings.every_steps = static_cast<std::uint64_t>(section->integer(
+      "every_steps", 0, 0, std::int64_t{1} << 53,
+      "write a checkpoint at every coupling step that is a multiple of this (0: not by steps); a resumed run "
+      "equals the run left alone bit for bit"));
+  settings.every_seconds = section->number(
+      "every_seconds", 0.0, casefile::Range{0.0, 1e9, true, true},
+      "write a checkpoint at the first step begun this many wall-clock seconds after the last (0: not by time); "
+      "the steps then depend on the machine's speed");
+  settings.keep = static_cast<unsigned>(
+      section->integer("keep", 2, 1, 1000, "complete checkpoints kept; older ones are removed"));
+  section->finish();
+  return settings;
+}
+
 void validate_top_level(const casefile::Section& root) {
-  // [fe] and [dem] belong to the solvers (validated by their --check);
+  // [fe] and [dem] belong to the solvers (validated by their --check),
+  // [checkpoint] to the coupler (read_checkpoint_settings);
   // [calibration] and [report] to the launcher's other commands, [stages]
   // to the launcher's stage pipeline (validated by read_stage_plans).
-  root.skip({"fe", "dem", "calibration", "report", "stages"});
+  root.skip({"fe", "dem", "calibration", "report", "stages", "checkpoint"});
   root.finish();
 }
 

@@ -76,8 +76,10 @@ class Supervisor {
 
     begin_ = Clock::now();
     if (coupled) {
-      start("coupler", {program_path(options_.bin_dir, "fdcosim-coupler").string(), "--case", case_arg_, "--out",
-                        out_.string()});
+      std::vector<std::string> argv = {program_path(options_.bin_dir, "fdcosim-coupler").string(), "--case", case_arg_,
+                                       "--out", out_.string()};
+      if (plan_.resume_from) argv.insert(argv.end(), {"--resume", plan_.resume_from->string()});
+      start("coupler", argv);
       solvers_pending_ = settings.participants;
     } else {
       std::vector<std::string> argv = {program_path(options_.bin_dir, solver_program(settings.participants[0])).string(),
@@ -100,7 +102,9 @@ class Supervisor {
   void start(const std::string& tag, const std::vector<std::string>& argv) {
     auto w = std::make_unique<Watched>();
     w->tag = tag;
-    w->log.open(out_ / "logs" / (tag + ".log"));
+    // A resumed run adds to the logs of the run it continues.
+    w->log.open(out_ / "logs" / (tag + ".log"), plan_.resume_from ? std::ios::app : std::ios::trunc);
+    if (plan_.resume_from) w->log << "---- resumed from " << plan_.resume_from->string() << std::endl;
     w->child = std::make_unique<ChildProcess>(std::filesystem::path(argv[0]).filename().string(), argv, group_);
     if (group_ == 0) group_ = w->child->pid();
     watched_.push_back(std::move(w));

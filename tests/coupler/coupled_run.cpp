@@ -71,13 +71,17 @@ LiveCoupler::~LiveCoupler() {
 }
 
 CoupledRun run_coupled(Transport transport, const coupler::CouplingSettings& coupling, PeerScript fe, PeerScript dem,
-                       const std::string& trace_path) {
+                       const std::string& trace_path, const CheckpointPlan& checkpoints) {
   zmq::context_t context(1);
   coupler::CouplerConfig config;
   config.coupling = coupling;
   config.coupling.trace = !trace_path.empty();
   config.trace_path = trace_path;
   config.output_dir = "out";
+  config.checkpoint = checkpoints.settings;
+  config.checkpoint_root = checkpoints.root;
+  config.case_file = checkpoints.case_file;
+  config.resume_from = checkpoints.resume_from;
   std::ostringstream log;
   config.log = &log;
   coupler::Coupler coupler(context, config);

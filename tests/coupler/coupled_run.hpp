@@ -75,7 +75,15 @@ class LiveCoupler {
   std::future<std::string> failure_;
 };
 
+/// Checkpoints of a test run: when, where, and a checkpoint folder to resume from.
+struct CheckpointPlan {
+  coupler::CheckpointSettings settings;
+  std::filesystem::path root;       ///< the checkpoints' folder
+  std::filesystem::path case_file;  ///< copied into each checkpoint
+  std::filesystem::path resume_from;
+};
+
 CoupledRun run_coupled(Transport transport, const coupler::CouplingSettings& coupling, PeerScript fe, PeerScript dem,
-                       const std::string& trace_path = "");
+                       const std::string& trace_path = "", const CheckpointPlan& checkpoints = {});
 
 }  // namespace fdcosim::testing

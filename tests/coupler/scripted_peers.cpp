@@ -1,9 +1,12 @@
 #include "scripted_peers.hpp"
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <cmath>
 #include <thread>
 
+#include "fdcosim/common/durable_file.hpp"
 #include "fdcosim/protocol/participant_link.hpp"
 
 namespace fdcosim::testing {
@@ -49,6 +52,28 @@ PeerResult guarded(protocol::ParticipantLink& link, Body body) {
   return result;
 }
 
+// A scripted peer's checkpoint: its state vector and t, raw doubles
+// (bit for bit), written atomically like a solver's part.
+std::filesystem::path write_peer_state(const std::filesystem::path& path, std::vector<double> values, double t) {
+  values.push_back(t);
+  const std::filesystem::path partial = common::partial_path(path);
+  {
+    std::ofstream out(partial, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(double)));
+  }
+  common::commit_file(partial, path);
+  return path;
+}
+
+std::vector<double> read_peer_state(const std::filesystem::path& path, double& t) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<double> values(std::filesystem::file_size(path) / sizeof(double));
+  in.read(reinterpret_cast<char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(double)));
+  t = values.back();
+  values.pop_back();
+  return values;
+}
+
 void inject_fault(protocol::ParticipantLink& link, const PeerScript& script, std::uint64_t n, double t) {
   if (script.fault == Fault::none || n != script.fault_step) return;
   if (script.fault == Fault::hang) std::this_thread::sleep_for(std::chrono::hours(1));
@@ -87,11 +112,17 @@ PeerResult run_scripted_fe(const PeerScript& script) {
   options.handshake_timeout = 10.0;
   protocol::ParticipantLink link(protocol::Role::fe, script.endpoint, "scripted-fe", "test", options, script.context);
   return guarded(link, [&](PeerResult& result) {
-    link.hello(script.stable_dt, &mesh);
+    const protocol::StartInfo start = link.hello(script.stable_dt, &mesh);
     std::vector<double> u(mesh.coordinates.size(), 0.0), x(u.size()), v(u.size());
     double t = 0.0;
     std::uint64_t n = 0;
+    if (start.resumed()) {
+      u = read_peer_state(start.resume_file, t);
+      n = start.resume_step;
+    }
     for (; n < link.n_steps(); ++n) {
+      if (const auto request = link.checkpoint_due(n))
+        link.report_checkpoint(n, t, {write_peer_state(std::filesystem::path(request->directory) / "fe_state.bin", u, t)});
       inject_fault(link, script, n, t);
       fe_state(mesh, u, x, v);
       const std::uint64_t label = script.fault == Fault::wrong_step && n == script.fault_step ? n + 1 : n;
@@ -123,7 +154,13 @@ PeerResult run_scripted_dem(const PeerScript& script) {
     std::vector<double> forces(3 * start.n_vertices);
     double t = 0.0;
     std::uint64_t n = 0;
+    if (start.resumed()) {
+      read_peer_state(start.resume_file, t);
+      n = start.resume_step;
+    }
     for (; n < link.n_steps(); ++n) {
+      if (const auto request = link.checkpoint_due(n))
+        link.report_checkpoint(n, t, {write_peer_state(std::filesystem::path(request->directory) / "dem_state.bin", {}, t)});
       inject_fault(link, script, n, t);
       const protocol::PositionsData p = link.receive_positions(n, t);
       spin_for(script.step_seconds);

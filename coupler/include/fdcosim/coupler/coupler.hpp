@@ -20,6 +20,15 @@
 // that solver's data message of step m, where m is the first step for which
 // no data has been sent to anyone yet.
 //
+// Checkpoints (checkpoint_store.hpp, coupler_checkpoint.hpp): the coupler
+// decides which steps m get one (by [checkpoint] every_steps or
+// every_seconds), sends each solver a checkpoint request with its data of
+// step m - 1, and completes the checkpoint when both solvers have reported
+// their parts: it writes its own part (the time line and the messages that
+// cross the cut) and the manifest. A resumed run starts from one: each
+// solver gets its part in START, and the coupler sends again what crossed
+// the cut.
+//
 // Failure: a participant that sends garbage or an out-of-order / mismatched
 // message, reports an error, loses its connection (process gone: found by a
 // ping every heartbeat) or stays silent longer than [coupling] timeout makes
@@ -55,6 +64,14 @@ struct CouplerConfig {
   std::ostream* progress = nullptr;    ///< "@progress ..." lines for the launcher (none if null)
   double progress_interval = 0.5;      ///< s between progress lines
   const std::atomic<bool>* interrupted = nullptr;  ///< set by a signal handler: stop everyone
+  /// Checkpoints ([checkpoint]; off by default): written under
+  /// checkpoint_root, each with a copy of case_file (the case as run).
+  CheckpointSettings checkpoint;
+  std::filesystem::path checkpoint_root;
+  std::filesystem::path case_file;
+  /// A complete checkpoint folder to continue from (fdcosim run --resume;
+  /// checked by the launcher: find_resume_point); empty: a fresh run.
+  std::filesystem::path resume_from;
 };
 
 struct CouplerSummary {

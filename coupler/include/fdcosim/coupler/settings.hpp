@@ -1,5 +1,5 @@
 // The case sections the coupler and the launcher own: [case], [coupling],
-// [output]. Each key is declared once here with its default, range and doc.
+// [checkpoint], [output]. Each key is declared once here with its default, range and doc.
 #pragma once
 
 #include <cstdint>
@@ -51,6 +51,19 @@ struct CouplingSettings {
   /// measured error passes the tolerance (coupler/README.md); refused otherwise.
   bool accept_lag_error = false;
 };
+
+/// [checkpoint]: when a coupled run writes a checkpoint of every process
+/// (coupler/README.md, "Checkpoints and resume"). Off when neither interval
+/// is given.
+struct CheckpointSettings {
+  std::uint64_t every_steps = 0;  ///< at every step that is a multiple of this (0: not by steps)
+  double every_seconds = 0.0;     ///< at the first step begun this many wall seconds after the last (0: not by time)
+  unsigned keep = 2;              ///< complete checkpoints kept (the older ones are removed)
+  bool enabled() const { return every_steps > 0 || every_seconds > 0.0; }
+};
+
+/// Reads and finishes [checkpoint] (optional).
+CheckpointSettings read_checkpoint_settings(const casefile::Section& root);
 
 /// The tolerance a coupling scheme's answer must keep against serial's on the
 /// pull-out (peak force and strain at the peak), and the errors measured for

@@ -19,6 +19,9 @@ struct RunOptions {
   std::optional<std::filesystem::path> stage_cache;  ///< overrides StageCache::default_root()
   bool fresh_stages = false;                          ///< redo every stage, ignoring saved ones
   std::vector<CaseOverride> overrides;                ///< --set KEY=VALUE, in order (case_overrides.hpp)
+  /// --resume: continue the coupled run in `out` (or the case's [output]
+  /// dir) from its newest complete checkpoint (resume.hpp).
+  bool resume = false;
 };
 
 /// Starts the coupler and the solvers the case names (a one-participant case

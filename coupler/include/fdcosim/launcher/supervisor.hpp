@@ -20,6 +20,7 @@ struct RunPlan {
   std::optional<protocol::Role> stage_solver;   ///< its solver
   std::optional<std::filesystem::path> out;     ///< the stage's folder
   std::vector<std::string> solver_args;         ///< e.g. --stage-dir NAME=FOLDER for the earlier stages
+  std::optional<std::filesystem::path> resume_from;  ///< a checkpoint folder the coupled run continues from
 };
 
 struct RunOutcome {

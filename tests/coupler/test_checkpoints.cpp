@@ -1,0 +1,175 @@
+// Checkpoints of a coupled run between scripted peers (whose state is their
+// vectors and their time t, written bit for bit): a run resumed from the
+// checkpoint of step m must end with exactly the state of the run left
+// alone, in every scheme, with lag compensation, and with timestep changes
+// caused before and after the cut. Bitwise is the tolerance: the peers and
+// the coupler redo the same IEEE operations on the same data, so any
+// difference means a message that crossed the cut was lost, repeated or
+// taken from the wrong step (the lagged schemes' crossing forces and
+// positions are what the coupler's part holds).
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "coupled_run.hpp"
+#include "fdcosim/coupler/checkpoint_store.hpp"
+
+namespace fdcosim::testing {
+namespace {
+
+using coupler::Scheme;
+namespace fs = std::filesystem;
+
+fs::path fresh_folder(const std::string& name) {
+  const fs::path folder = fs::temp_directory_path() / ("fdcosim-checkpoints-" + std::to_string(::getpid()) + "-" + name);
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  return folder;
+}
+
+fs::path write_case(const fs::path& folder) {
+  const fs::path file = folder / "case.toml";
+  std::ofstream(file) << "[case]\nname = \"scripted\"\n\n[coupling]\nn_steps = 24\n";
+  return file;
+}
+
+struct Plan {
+  coupler::CouplingSettings coupling;
+  PeerScript fe, dem;
+};
+
+CheckpointPlan every(std::uint64_t steps, const fs::path& root, const fs::path& case_file, unsigned keep = 10) {
+  CheckpointPlan plan;
+  plan.settings.every_steps = steps;
+  plan.settings.keep = keep;
+  plan.root = root;
+  plan.case_file = case_file;
+  return plan;
+}
+
+void expect_resume_equals_uninterrupted(const Plan& plan, std::uint64_t cut, const std::string& name) {
+  const fs::path folder = fresh_folder(name);
+  const fs::path case_file = write_case(folder);
+  const CoupledRun whole =
+      run_coupled(Transport::inproc, plan.coupling, plan.fe, plan.dem, "", every(5, folder / "whole", case_file));
+  ASSERT_EQ(whole.failure, "");
+  ASSERT_EQ(whole.fe.error, "");
+  ASSERT_EQ(whole.dem.error, "");
+  const std::vector<fs::path> written = coupler::complete_checkpoints(folder / "whole");
+  ASSERT_EQ(written.size(), (plan.coupling.n_steps.value() - 1) / 5) << "one checkpoint every 5 steps";
+
+  CheckpointPlan resume = every(5, folder / "resumed", case_file);
+  resume.resume_from = folder / "whole" / coupler::checkpoint_folder_name(cut);
+  const CoupledRun resumed = run_coupled(Transport::inproc, plan.coupling, plan.fe, plan.dem, "", resume);
+  ASSERT_EQ(resumed.failure, "");
+  ASSERT_EQ(resumed.fe.error, "");
+  EXPECT_EQ(resumed.fe.steps, whole.fe.steps);
+  EXPECT_EQ(resumed.fe.final_state, whole.fe.final_state);
+  EXPECT_EQ(resumed.dem.final_state, whole.dem.final_state);
+  // The steps after the cut took the same dt (the time line came back whole).
+  ASSERT_EQ(resumed.fe.dts.size(), whole.fe.dts.size() - cut);
+  EXPECT_TRUE(std::equal(resumed.fe.dts.begin(), resumed.fe.dts.end(), whole.fe.dts.begin() + cut));
+  // The resumed run goes on writing its own checkpoints after the cut.
+  EXPECT_EQ(coupler::complete_checkpoints(folder / "resumed").size(), (plan.coupling.n_steps.value() - 1) / 5 - cut / 5);
+  fs::remove_all(folder);
+}
+
+Plan plan_for(Scheme scheme, bool compensated = false) {
+  Plan plan;
+  plan.coupling = test_coupling(scheme);
+  plan.coupling.n_steps = 24;
+  plan.coupling.lag_compensation = compensated;
+  return plan;
+}
+
+TEST(Checkpoints, ResumedSerialRunEqualsTheRunLeftAlone) { expect_resume_equals_uninterrupted(plan_for(Scheme::serial), 10, "serial"); }
+
+TEST(Checkpoints, ResumedParallelRunGetsTheForcesThatCrossedTheCut) {
+  expect_resume_equals_uninterrupted(plan_for(Scheme::parallel), 10, "parallel");
+  expect_resume_equals_uninterrupted(plan_for(Scheme::parallel, true), 15, "parallel-compensated");
+}
+
+TEST(Checkpoints, ResumedPipelinedRunGetsTheForcesAndPositionsThatCrossedTheCut) {
+  expect_resume_equals_uninterrupted(plan_for(Scheme::pipelined), 5, "pipelined");
+  expect_resume_equals_uninterrupted(plan_for(Scheme::pipelined, true), 20, "pipelined-compensated");
+}
+
+TEST(Checkpoints, TimestepChangesBeforeAndAfterTheCutComeOutTheSame) {
+  Plan before = plan_for(Scheme::serial);
+  before.dem.fault = Fault::shrink_dt;
+  before.dem.fault_step = 3;  // caused before the cut at 10: the coupler's part holds it
+  expect_resume_equals_uninterrupted(before, 10, "dt-before");
+  Plan after = before;
+  after.dem.fault_step = 12;  // caused after it: the resumed DEM asks again
+  expect_resume_equals_uninterrupted(after, 10, "dt-after");
+}
+
+TEST(Checkpoints, KeepsTheNewestAndFindsTheNewestIntactOne) {
+  const fs::path folder = fresh_folder("keep");
+  const fs::path case_file = write_case(folder);
+  Plan plan = plan_for(Scheme::serial);
+  const CoupledRun run =
+      run_coupled(Transport::inproc, plan.coupling, plan.fe, plan.dem, "", every(5, folder / "c", case_file, 2));
+  ASSERT_EQ(run.failure, "");
+  const std::vector<fs::path> kept = coupler::complete_checkpoints(folder / "c");
+  ASSERT_EQ(kept.size(), 2u) << "keep = 2";
+  EXPECT_EQ(kept[0].filename(), coupler::checkpoint_folder_name(20));
+  EXPECT_EQ(kept[1].filename(), coupler::checkpoint_folder_name(15));
+
+  const coupler::CheckpointManifest manifest = coupler::read_checkpoint_manifest(kept[0]);
+  EXPECT_EQ(manifest.step, 20u);
+  EXPECT_EQ(manifest.parts.at("fe").front().name, "fe_state.bin");
+  EXPECT_EQ(coupler::verify_checkpoint(kept[0], manifest), "");
+  EXPECT_EQ(coupler::find_resume_point(folder / "c").folder, kept[0]);
+
+  // One flipped byte: the CRC-32 finds it, and the checkpoint before is used.
+  {
+    std::fstream file(kept[0] / "fe_state.bin", std::ios::in | std::ios::out | std::ios::binary);
+    file.seekp(3);
+    file.put('\x5a');
+  }
+  coupler::ResumePoint point = coupler::find_resume_point(folder / "c");
+  EXPECT_EQ(point.folder, kept[1]);
+  ASSERT_EQ(point.skipped.size(), 1u);
+  EXPECT_NE(point.skipped[0].find("fe_state.bin fails its checksum"), std::string::npos) << point.skipped[0];
+
+  // A truncated file: its size says so.
+  fs::resize_file(kept[1] / "dem_state.bin", 4);
+  EXPECT_THROW(
+      {
+        try {
+          coupler::find_resume_point(folder / "c");
+        } catch (const coupler::CheckpointError& error) {
+          EXPECT_NE(std::string(error.what()).find("truncated"), std::string::npos) << error.what();
+          throw;
+        }
+      },
+      coupler::CheckpointError);
+  fs::remove_all(folder);
+}
+
+TEST(Checkpoints, AnotherFormatIsRefusedNamingBoth) {
+  const fs::path folder = fresh_folder("format");
+  const fs::path case_file = write_case(folder);
+  Plan plan = plan_for(Scheme::serial);
+  ASSERT_EQ(run_coupled(Transport::inproc, plan.coupling, plan.fe, plan.dem, "", every(5, folder / "c", case_file))
+                .failure,
+            "");
+  const fs::path newest = coupler::complete_checkpoints(folder / "c").front();
+  std::ifstream in(newest / "manifest.json");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find("\"format\": 1"), 11, "\"format\": 99");
+  std::ofstream(newest / "manifest.json") << text;
+  try {
+    coupler::find_resume_point(folder / "c");
+    FAIL() << "a checkpoint of format 99 was accepted";
+  } catch (const coupler::CheckpointFormatError& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("format 99"), std::string::npos) << what;
+    EXPECT_NE(what.find("reads format " + std::to_string(coupler::checkpoint_format)), std::string::npos) << what;
+  }
+  fs::remove_all(folder);
+}
+
+}  // namespace
+}  // namespace fdcosim::testing
