@@ -1,8 +1,8 @@
 // Checkpoints of a coupled run between scripted peers (whose state is their
 // vectors and their time t, written bit for bit): a run resumed from the
 // checkpoint of step m must end with exactly the state of the run left
-// alone, in every scheme, with lag compensation, and with timestep changes
-// caused before and after the cut. Bitwise is the tolerance: the peers and
+// alone, in every scheme, with lag compensation, and with a timestep change
+// caused before the cut. Bitwise is the tolerance: the peers and
 // the coupler redo the same IEEE operations on the same data, so any
 // difference means a message that crossed the cut was lost, repeated or
 // taken from the wrong step (the lagged schemes' crossing forces and
@@ -94,14 +94,33 @@ TEST(Checkpoints, ResumedPipelinedRunGetsTheForcesAndPositionsThatCrossedTheCut)
   expect_resume_equals_uninterrupted(plan_for(Scheme::pipelined, true), 20, "pipelined-compensated");
 }
 
-TEST(Checkpoints, TimestepChangesBeforeAndAfterTheCutComeOutTheSame) {
+TEST(Checkpoints, ATimestepChangeCausedBeforeTheCutComesBackWithTheCouplersPart) {
   Plan before = plan_for(Scheme::serial);
   before.dem.fault = Fault::shrink_dt;
   before.dem.fault_step = 3;  // caused before the cut at 10: the coupler's part holds it
   expect_resume_equals_uninterrupted(before, 10, "dt-before");
-  Plan after = before;
-  after.dem.fault_step = 12;  // caused after it: the resumed DEM asks again
-  expect_resume_equals_uninterrupted(after, 10, "dt-after");
+}
+
+// A change caused after the cut is caused again by the resumed solver; the
+// coupler applies it from the first step nobody has begun, which depends on
+// how far each solver got (in two runs left alone too), so only its
+// arrival is checked here, not the step it takes effect at.
+TEST(Checkpoints, ATimestepChangeCausedAfterTheCutIsCausedAgain) {
+  const fs::path folder = fresh_folder("dt-after");
+  const fs::path case_file = write_case(folder);
+  Plan plan = plan_for(Scheme::serial);
+  plan.dem.fault = Fault::shrink_dt;
+  plan.dem.fault_step = 12;
+  ASSERT_EQ(run_coupled(Transport::inproc, plan.coupling, plan.fe, plan.dem, "", every(5, folder / "whole", case_file))
+                .failure,
+            "");
+  CheckpointPlan resume = every(5, folder / "resumed", case_file);
+  resume.resume_from = folder / "whole" / coupler::checkpoint_folder_name(10);
+  const CoupledRun resumed = run_coupled(Transport::inproc, plan.coupling, plan.fe, plan.dem, "", resume);
+  ASSERT_EQ(resumed.failure, "");
+  ASSERT_FALSE(resumed.fe.dts.empty());
+  EXPECT_EQ(resumed.fe.dts.front(), resumed.fe.dts.back() * 2.0) << "the DEM's halved stable step reached the FE";
+  fs::remove_all(folder);
 }
 
 TEST(Checkpoints, KeepsTheNewestAndFindsTheNewestIntactOne) {
