@@ -759,6 +759,8 @@ struct Coupler::Run {
     std::vector<protocol::MonitorValue> monitors;
     for (std::size_t i = 0; i < std::min(fe_monitor.size(), std::size(fe_monitor_channels)); ++i)
       monitors.push_back({fe_monitor_channels[i].name, fe_monitor_channels[i].scale * fe_monitor[i]});
+    // A resumed run says so, and from which step, on every line.
+    if (resume_step > 0) monitors.push_back({"resumed_at_step", static_cast<double>(resume_step)});
     *config.progress << protocol::progress_line(completed, n_steps, timeline->time_of(completed), end_time, monitors)
                      << std::endl;
   }

@@ -1,5 +1,7 @@
 #include "fdcosim/launcher/resume.hpp"
 
+#include <algorithm>
+#include <charconv>
 #include <map>
 #include <ostream>
 #include <sstream>
@@ -17,8 +19,15 @@ void flatten(const toml::table& table, const std::string& prefix, std::map<std::
       flatten(*inner, dotted, out);
       continue;
     }
+    if (const auto* number = node.as_floating_point()) {
+      // The shortest text that reads back as the same double (0.1, not 0.10000000000000001).
+      char text[32];
+      const auto end = std::to_chars(text, text + sizeof text, number->get()).ptr;
+      out[dotted] = std::string(text, end);
+      continue;
+    }
     std::ostringstream value;
-    value << toml::toml_formatter(node);  // arrays and scalars as TOML writes them
+    value << toml::toml_formatter(node);  // arrays and other scalars as TOML writes them
     out[dotted] = value.str();
   }
 }
