@@ -190,5 +190,34 @@ TEST(Checkpoints, AnotherFormatIsRefusedNamingBoth) {
   fs::remove_all(folder);
 }
 
+// By wall time: a checkpoint at the first step begun every_seconds after the
+// last, and a resume from whichever steps they fell on equals the run it
+// was taken from (the scripted peers have no round-off that the steps of
+// the checkpoints could change).
+TEST(Checkpoints, ByWallTimeTheyFallOnSomeStepsAndResumeAsWell) {
+  const fs::path folder = fresh_folder("seconds");
+  const fs::path case_file = write_case(folder);
+  Plan plan = plan_for(Scheme::parallel);
+  plan.fe.step_seconds = 0.002;  // 24 steps of at least 2 ms
+  CheckpointPlan by_time;
+  by_time.settings.every_seconds = 0.01;
+  by_time.settings.keep = 100;
+  by_time.root = folder / "whole";
+  by_time.case_file = case_file;
+  const CoupledRun whole = run_coupled(Transport::inproc, plan.coupling, plan.fe, plan.dem, "", by_time);
+  ASSERT_EQ(whole.failure, "");
+  const std::vector<fs::path> written = coupler::complete_checkpoints(folder / "whole");
+  // At most one per 10 ms of the run (and one per step at most).
+  ASSERT_GE(written.size(), 2u) << "at least 48 ms of run, one checkpoint every 10 ms";
+  ASSERT_LE(double(written.size()), whole.seconds / 0.01 + 1.0);
+  CheckpointPlan resume = by_time;
+  resume.root = folder / "resumed";
+  resume.resume_from = written.back();  // the oldest
+  const CoupledRun resumed = run_coupled(Transport::inproc, plan.coupling, plan.fe, plan.dem, "", resume);
+  ASSERT_EQ(resumed.failure, "");
+  EXPECT_EQ(resumed.fe.final_state, whole.fe.final_state);
+  fs::remove_all(folder);
+}
+
 }  // namespace
 }  // namespace fdcosim::testing
