@@ -1,5 +1,5 @@
 # What `cmake --install build --prefix PREFIX` puts under PREFIX:
-#   bin/                       fdcosim, fdcosim-coupler, fdcosim-dem, fdcosim-fe, fdcosim-calibrate
+#   bin/                       fdcosim, fdcosim-coupler, fdcosim-agent, fdcosim-dem, fdcosim-fe, fdcosim-calibrate
 #   share/fdcosim/             the report, study and calibration scripts the launcher runs
 #   include/fdcosim/...        the public headers (every include/ folder as a whole)
 #   lib/                       the static libraries
@@ -32,7 +32,7 @@ install(TARGETS ${fdcosim_library_targets} EXPORT fdcosim-targets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The executables (those of dem_solver/ exist when their sources do).
-foreach(program fdcosim fdcosim-coupler fdcosim-fe fdcosim-dem fdcosim-calibrate)
+foreach(program fdcosim fdcosim-coupler fdcosim-agent fdcosim-fe fdcosim-dem fdcosim-calibrate)
   if(TARGET ${program})
     install(TARGETS ${program} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()

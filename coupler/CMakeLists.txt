@@ -33,9 +33,13 @@ add_library(fdcosim_launcher
   src/stage_cache.cpp
   src/stage_pipeline.cpp
   src/case_overrides.cpp
-  src/resume.cpp)
+  src/resume.cpp
+  src/placement.cpp
+  src/agent.cpp
+  src/agent_client.cpp)
 target_include_directories(fdcosim_launcher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fdcosim_launcher PUBLIC fdcosim_coupler fdcosim_case PRIVATE PkgConfig::TOMLPP)
+target_link_libraries(fdcosim_launcher PUBLIC fdcosim_coupler fdcosim_case PRIVATE PkgConfig::TOMLPP fdcosim_common
+  nlohmann_json::nlohmann_json)
 fdcosim_build_options(fdcosim_launcher)
 
 # The reports the launcher writes after a run ([report] command) and the study
@@ -51,6 +55,10 @@ target_compile_definitions(fdcosim_launcher PRIVATE FDCOSIM_PYTHON="${FDCOSIM_PY
 foreach(script pullout_report.py plot_triaxial.py paper_reference.py energy_balance.py shear_band.py study.py study_analysis.py calibrate_interface.py)
   configure_file(${PROJECT_SOURCE_DIR}/tools/${script} ${CMAKE_BINARY_DIR}/share/fdcosim/${script} COPYONLY)
 endforeach()
+
+add_executable(fdcosim-agent apps/agent_main.cpp)
+target_link_libraries(fdcosim-agent PRIVATE fdcosim_launcher)
+fdcosim_build_options(fdcosim-agent)
 
 add_executable(fdcosim apps/launcher_main.cpp)
 target_link_libraries(fdcosim PRIVATE fdcosim_launcher)

@@ -72,7 +72,7 @@ std::optional<int> ChildProcess::poll_exit() {
   return status_;
 }
 
-void ChildProcess::signal(int number) const {
+void ChildProcess::signal(int number) {
   if (!status_) ::kill(pid_, number);
 }
 

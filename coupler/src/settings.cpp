@@ -143,10 +143,11 @@ CheckpointSettings read_checkpoint_settings(const casefile::Section& root) {
 
 void validate_top_level(const casefile::Section& root) {
   // [fe] and [dem] belong to the solvers (validated by their --check),
-  // [checkpoint] to the coupler (read_checkpoint_settings);
+  // [checkpoint] to the coupler (read_checkpoint_settings), [placement] to
+  // the launcher (placement.hpp);
   // [calibration] and [report] to the launcher's other commands, [stages]
   // to the launcher's stage pipeline (validated by read_stage_plans).
-  root.skip({"fe", "dem", "calibration", "report", "stages", "checkpoint"});
+  root.skip({"fe", "dem", "calibration", "report", "stages", "checkpoint", "placement"});
   root.finish();
 }
 

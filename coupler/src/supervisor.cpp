@@ -8,13 +8,16 @@
 #include <deque>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <vector>
 
 #include "fdcosim/case/case_reader.hpp"
 #include "fdcosim/coupler/endpoints.hpp"
 #include "fdcosim/coupler/settings.hpp"
+#include "fdcosim/launcher/agent_client.hpp"
 #include "fdcosim/launcher/child_process.hpp"
+#include "fdcosim/launcher/placement.hpp"
 #include "fdcosim/launcher/programs.hpp"
 #include "fdcosim/launcher/progress.hpp"
 #include "fdcosim/launcher/stage_pipeline.hpp"
@@ -32,9 +35,27 @@ constexpr double grace_after_sigterm = 3.0;
 /// Seconds the coupler has to print "@listening EP" before the run is given up.
 constexpr double endpoint_wait = 20.0;
 
+/// A solver started by hand on its host ([placement] "manual"): the
+/// launcher learns of it through the coupler only, so it counts as ended
+/// when the coupler has.
+class ManualProcess final : public LaunchedProcess {
+ public:
+  ManualProcess(std::string name, LaunchedProcess& coupler) : name_(std::move(name)), coupler_(coupler) {}
+  const std::string& name() const override { return name_; }
+  std::optional<int> poll_exit() override { return coupler_.running() ? std::nullopt : std::optional<int>(0); }
+  void signal(int) override {}
+  std::string describe_exit() const override { return "started by hand: the coupler reports how it ended"; }
+
+ private:
+  std::string name_;
+  LaunchedProcess& coupler_;
+};
+
 /// One child with its line buffers, its log file and its last stderr lines.
 struct Watched {
-  std::unique_ptr<ChildProcess> child;
+  std::unique_ptr<LaunchedProcess> owned;  // a local or manual process
+  LaunchedProcess* child = nullptr;        // owned, or a RemoteProcess its agent connection owns
+  AgentConnection* agent = nullptr;        // the connection of a remote one
   std::string tag;
   std::string out_partial, err_partial;
   std::ofstream log;
@@ -60,11 +81,17 @@ class Supervisor {
     if (plan_.stage_solver) settings.participants = {*plan_.stage_solver};
     const bool coupled = settings.has(Role::fe) && settings.has(Role::dem);
     const coupler::CouplingSettings coupling = coupler::read_coupling_settings(root, coupled);
+    placement_ = read_placement(root, coupling, coupled);
     coupler::validate_top_level(root);
     if (settings.participants.empty()) throw std::runtime_error(file.file().string() + ": case.participants is empty");
     out_ = plan_.out ? *plan_.out : options_.out ? *options_.out : settings.output_dir;
     case_name_ = settings.name;
     case_arg_ = resolved_.file_for(out_).string();  // with --set: the case as run, written into out_
+    if (placement_.any_remote()) {
+      // Another host runs with the same paths: absolute ones.
+      out_ = std::filesystem::absolute(out_);
+      case_arg_ = std::filesystem::absolute(case_arg_).string();
+    }
     std::filesystem::create_directories(out_ / "logs");
 
     std::vector<std::string> needed;
@@ -86,7 +113,7 @@ class Supervisor {
                                        "--case", case_arg_, "--out", out_.string()};
       if (plan_.stage) argv.insert(argv.end(), {"--stage", *plan_.stage});
       argv.insert(argv.end(), plan_.solver_args.begin(), plan_.solver_args.end());
-      start(protocol::to_string(settings.participants[0]), argv);
+      start(protocol::to_string(settings.participants[0]), argv, settings.participants[0]);
     }
     say("fdcosim: " + std::string(plan_.stage ? "stage " + *plan_.stage : coupled ? "coupled run" : "solo run") +
         " of " + settings.name + ", output in " + out_.string());
@@ -99,15 +126,62 @@ class Supervisor {
   const std::string& case_name() const { return case_name_; }
 
  private:
-  void start(const std::string& tag, const std::vector<std::string>& argv) {
+  /// Starts `argv` where [placement] puts `role` (the coupler: here).
+  void start(const std::string& tag, std::vector<std::string> argv, std::optional<Role> role = std::nullopt) {
     auto w = std::make_unique<Watched>();
     w->tag = tag;
     // A resumed run adds to the logs of the run it continues.
     w->log.open(out_ / "logs" / (tag + ".log"), plan_.resume_from ? std::ios::app : std::ios::trunc);
     if (plan_.resume_from) w->log << "---- resumed from " << plan_.resume_from->string() << std::endl;
-    w->child = std::make_unique<ChildProcess>(std::filesystem::path(argv[0]).filename().string(), argv, group_);
-    if (group_ == 0) group_ = w->child->pid();
+    const std::string name = std::filesystem::path(argv[0]).filename().string();
+    const Placement placement = role ? placement_.of(*role) : Placement{};
+    if (placement.kind == Placement::Kind::agent) {
+      auto& agent = agents_[placement.agent_endpoint];
+      if (!agent) agent = std::make_unique<AgentConnection>(placement.agent_endpoint);
+      // What the solver reads there: the case file and the stage folders, at the same paths.
+      agent->put(std::filesystem::path(case_arg_).parent_path(), std::filesystem::path(case_arg_).parent_path(),
+                 std::filesystem::path(case_arg_).filename());
+      for (const std::string& arg : argv)
+        if (const auto at = arg.find('='); arg.rfind("--", 0) != 0 && at != std::string::npos &&
+                                           std::filesystem::is_directory(arg.substr(at + 1)))
+          agent->put(arg.substr(at + 1), arg.substr(at + 1));
+      argv[0] = name;
+      w->child = &agent->start(argv, name);
+      w->agent = agent.get();
+      say("fdcosim: " + tag + " runs on the host of the agent " + placement.agent_endpoint);
+    } else if (placement.kind == Placement::Kind::manual) {
+      std::string command;
+      for (const std::string& arg : argv) command += (command.empty() ? "" : " ") + arg;
+      say("fdcosim: [placement] " + tag + " = \"manual\": start it on its host now, with the same paths:\n  " +
+          command);
+      w->owned = std::make_unique<ManualProcess>(name, *watched_.front()->child);
+      w->child = w->owned.get();
+    } else {
+      auto child = std::make_unique<ChildProcess>(name, argv, group_);
+      if (group_ == 0) group_ = child->pid();
+      w->child = child.get();
+      w->owned = std::move(child);
+    }
     watched_.push_back(std::move(w));
+  }
+
+  /// The results a remote solver wrote on its host, copied into out_ here.
+  void collect_remote_results() {
+    for (auto& w : watched_) {
+      if (!w->agent) continue;
+      if (w->agent->lost()) {
+        say("fdcosim: the results of the " + w->tag + " stay on its host: its agent " + w->agent->endpoint() +
+            " is lost");
+        continue;
+      }
+      try {
+        const std::size_t copied = w->agent->fetch(out_, out_);
+        say("fdcosim: copied " + std::to_string(copied) + " result file(s) of the " + w->tag + " from " +
+            w->agent->endpoint());
+      } catch (const std::exception& error) {
+        say("fdcosim: the results of the " + w->tag + " could not be copied from its host: " + error.what());
+      }
+    }
   }
 
   void say(const std::string& line) {
@@ -177,7 +251,7 @@ class Supervisor {
       std::vector<std::string> argv = {program_path(options_.bin_dir, solver_program(role)).string(), "--case", case_arg_,
                                        "--endpoint", endpoint_, "--out", out_.string()};
       argv.insert(argv.end(), plan_.solver_args.begin(), plan_.solver_args.end());
-      start(protocol::to_string(role), argv);
+      start(protocol::to_string(role), argv, role);
     }
     solvers_pending_.clear();
   }
@@ -202,10 +276,13 @@ class Supervisor {
           owners.emplace_back(w.get(), true);
         }
       }
-      ::poll(fds.data(), fds.size(), 100);
+      ::poll(fds.data(), fds.size(), agents_.empty() ? 100 : 20);
       for (std::size_t i = 0; i < fds.size(); ++i)
         if (fds[i].revents & (POLLIN | POLLHUP | POLLERR))
           read_from(*owners[i].first, fds[i].fd, owners[i].second);
+      for (auto& [endpoint, agent] : agents_) agent->pump();
+      for (auto& w : watched_)
+        for (const auto& [line, is_error] : w->child->take_lines()) on_line(*w, line, is_error);
       start_pending_solvers();
 
       bool all_ended = true;
@@ -249,6 +326,7 @@ class Supervisor {
       }
     }
     if (live_ && progress_shown_) std::cout << "\n";
+    collect_remote_results();
   }
 
   int summarise_outcome() {
@@ -277,6 +355,8 @@ class Supervisor {
   std::vector<Role> solvers_pending_;
   std::string endpoint_;
   pid_t group_ = 0;
+  PlacementSettings placement_;
+  std::map<std::string, std::unique_ptr<AgentConnection>> agents_;
   bool live_ = false;
   bool progress_shown_ = false;
   bool interrupted_ = false;

@@ -9,9 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "fdcosim/launcher/launched_process.hpp"
+
 namespace fdcosim::launcher {
 
-class ChildProcess {
+class ChildProcess final : public LaunchedProcess {
  public:
   /// Starts argv[0] (a path). `process_group` 0 makes this child the leader
   /// of a new group; otherwise it joins that group.
@@ -20,20 +22,19 @@ class ChildProcess {
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;
 
-  const std::string& name() const { return name_; }
+  const std::string& name() const override { return name_; }
   pid_t pid() const { return pid_; }
-  int stdout_fd() const { return out_fd_; }
-  int stderr_fd() const { return err_fd_; }
-  void close_stdout();
-  void close_stderr();
+  int stdout_fd() const override { return out_fd_; }
+  int stderr_fd() const override { return err_fd_; }
+  void close_stdout() override;
+  void close_stderr() override;
 
   /// Non-blocking: the exit status once the process has ended (128 + signal
   /// if a signal ended it).
-  std::optional<int> poll_exit();
-  bool running() { return !poll_exit(); }
-  void signal(int number) const;
+  std::optional<int> poll_exit() override;
+  void signal(int number) override;
   /// "exit status 3" / "killed by signal 9 (Killed)".
-  std::string describe_exit() const;
+  std::string describe_exit() const override;
 
  private:
   std::string name_;

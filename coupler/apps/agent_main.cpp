@@ -1,0 +1,75 @@
+// fdcosim-agent: runs, on its host, the solvers that `fdcosim run` on
+// another host places here ([placement] fe / dem = "agent://HOST:PORT";
+// coupler/README.md, "Placement").
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <climits>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include "fdcosim/launcher/agent.hpp"
+
+namespace {
+
+std::atomic<int> stop{0};
+extern "C" void on_signal(int number) { stop = number; }
+
+const char* usage =
+    "usage: fdcosim-agent --listen tcp://ADDRESS:PORT\n"
+    "\n"
+    "Waits for `fdcosim run` on other hosts: starts the fdcosim programs of its own bin\n"
+    "folder that they ask for (fdcosim, fdcosim-fe, fdcosim-dem, fdcosim-coupler: nothing\n"
+    "else), streams their output back, forwards signals, and sends their result files\n"
+    "back. Stops what a launcher started when that launcher falls silent for 5 s. Binds\n"
+    "only ADDRESS (give this host's address on the network the launcher reaches it by).\n"
+    "The case and the folders a solver reads must be at the same paths on this host as\n"
+    "on the launching one (a shared file system, or the same checkout); the launcher\n"
+    "sends the case file and the stage folders it names when they are missing here.\n";
+
+std::filesystem::path bin_dir(const char* argv0) {
+  char path[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", path, sizeof path - 1);
+  if (n <= 0) return std::filesystem::absolute(argv0).parent_path();
+  path[n] = '\0';
+  return std::filesystem::path(path).parent_path();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  fdcosim::launcher::AgentOptions options;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::cout << usage;
+      return 0;
+    }
+    if (arg == "--listen" && i + 1 < argc) {
+      options.listen = argv[++i];
+    } else {
+      std::cerr << "fdcosim-agent: unknown argument " << arg << "\n" << usage;
+      return 2;
+    }
+  }
+  if (options.listen.rfind("tcp://", 0) != 0) {
+    std::cerr << "fdcosim-agent: error: --listen tcp://ADDRESS:PORT is required\n" << usage;
+    return 2;
+  }
+  options.bin_dir = bin_dir(argv[0]);
+  options.stop = &stop;
+  options.log = &std::cout;
+  struct sigaction action {};
+  action.sa_handler = on_signal;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  try {
+    return fdcosim::launcher::run_agent(options);
+  } catch (const std::exception& error) {
+    std::cerr << "fdcosim-agent: error: " << error.what() << std::endl;
+    return 1;
+  }
+}

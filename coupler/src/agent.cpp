@@ -1,0 +1,263 @@
+#include "fdcosim/launcher/agent.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <zmq_addon.hpp>
+
+#include "fdcosim/common/durable_file.hpp"
+#include "fdcosim/launcher/agent_wire.hpp"
+#include "fdcosim/launcher/child_process.hpp"
+
+namespace fdcosim::launcher {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// One process run for a launcher, with its partial output lines.
+struct Job {
+  std::string id;
+  std::unique_ptr<ChildProcess> child;
+  std::string out_partial, err_partial;
+  bool exit_sent = false;
+};
+
+/// A launcher connected to this agent.
+struct Client {
+  std::string routing_id;
+  Clock::time_point last_heard = Clock::now();
+  std::map<std::string, Job> jobs;
+  std::optional<Clock::time_point> stopping_since;  // silent: its jobs are being stopped
+};
+
+class Agent {
+ public:
+  explicit Agent(const AgentOptions& options)
+      : options_(options), log_(options.log ? *options.log : std::cerr), socket_(context_, zmq::socket_type::router) {
+    socket_.set(zmq::sockopt::router_mandatory, 1);
+    socket_.set(zmq::sockopt::linger, 1000);
+    try {
+      socket_.bind(options.listen);
+    } catch (const zmq::error_t& error) {
+      throw std::runtime_error("cannot bind " + options.listen + ": " + error.what());
+    }
+    log_ << "fdcosim-agent: listening on " << socket_.get(zmq::sockopt::last_endpoint) << ", running the fdcosim "
+         << "programs of " << options.bin_dir.string() << std::endl;
+  }
+
+  int serve() {
+    while (!(options_.stop && options_.stop->load())) {
+      std::vector<zmq::pollitem_t> items{{socket_.handle(), 0, ZMQ_POLLIN, 0}};
+      std::vector<std::pair<Job*, bool>> owners;
+      for (auto& [id, client] : clients_)
+        for (auto& [job_id, job] : client.jobs)
+          for (bool is_error : {false, true}) {
+            const int fd = is_error ? job.child->stderr_fd() : job.child->stdout_fd();
+            if (fd < 0) continue;
+            items.push_back({nullptr, fd, ZMQ_POLLIN, 0});
+            owners.emplace_back(&job, is_error);
+          }
+      try {
+        zmq::poll(items.data(), items.size(), std::chrono::milliseconds(100));
+      } catch (const zmq::error_t& error) {
+        if (error.num() != EINTR) throw;
+        continue;
+      }
+      for (std::size_t k = 1; k < items.size(); ++k)
+        if (items[k].revents & (ZMQ_POLLIN | ZMQ_POLLERR)) read_output(*owners[k - 1].first, owners[k - 1].second);
+      for (int n = 0; n < 64; ++n) {
+        std::vector<zmq::message_t> parts;
+        if (!zmq::recv_multipart(socket_, std::back_inserter(parts), zmq::recv_flags::dontwait)) break;
+        on_message(parts);
+      }
+      watch();
+    }
+    for (auto& [id, client] : clients_)
+      for (auto& [job_id, job] : client.jobs) job.child->signal(SIGTERM);
+    return 0;
+  }
+
+ private:
+  Client* client_of(const std::string& routing_id) {
+    for (auto& [id, client] : clients_)
+      if (client.routing_id == routing_id) return &client;
+    return nullptr;
+  }
+
+  void send(const Client& client, std::vector<std::string> frames) {
+    std::vector<zmq::message_t> parts;
+    parts.emplace_back(client.routing_id.data(), client.routing_id.size());
+    for (const std::string& frame : frames) parts.emplace_back(frame.data(), frame.size());
+    try {
+      zmq::send_multipart(socket_, parts);
+    } catch (const zmq::error_t&) {
+      // The launcher is gone; its silence stops its jobs (watch()).
+    }
+  }
+
+  Job* job_of(Client& client, const std::string& id) {
+    const auto it = client.jobs.find(id);
+    return it == client.jobs.end() ? nullptr : &it->second;
+  }
+
+  void on_message(std::vector<zmq::message_t>& parts) {
+    if (parts.size() < 2) return;
+    const std::string routing_id = parts[0].to_string();
+    std::vector<std::string> frames;
+    for (std::size_t k = 1; k < parts.size(); ++k) frames.push_back(parts[k].to_string());
+    Client* client = client_of(routing_id);
+    if (!client) {
+      client = &clients_[routing_id];
+      client->routing_id = routing_id;
+      log_ << "fdcosim-agent: a launcher connected" << std::endl;
+    }
+    client->last_heard = Clock::now();
+    const std::string& kind = frames[0];
+    if (kind == "ping") return send(*client, {"pong"});
+    if (kind == "run" && frames.size() == 3) return start_job(*client, frames[1], frames[2]);
+    if (kind == "signal" && frames.size() == 3) {
+      if (Job* job = job_of(*client, frames[1])) job->child->signal(std::stoi(frames[2]));
+      return;
+    }
+    if (kind == "fetch" && frames.size() == 3) return send_files(*client, frames[1], frames[2]);
+    if (kind == "put" && frames.size() == 5) return store_file(frames[2], frames[3], frames[4]);
+    if (kind == "put-done" && frames.size() == 3) return send(*client, {"stored", frames[1], frames[2]});
+    log_ << "fdcosim-agent: ignored a message \"" << kind.substr(0, 32) << "\" with " << frames.size() << " frames"
+         << std::endl;
+  }
+
+  void start_job(Client& client, const std::string& id, const std::string& argv_json) {
+    std::vector<std::string> argv;
+    try {
+      argv = nlohmann::json::parse(argv_json).get<std::vector<std::string>>();
+    } catch (const nlohmann::json::exception& error) {
+      return send(client, {"refused", id, std::string("the command is not a JSON array of strings: ") + error.what()});
+    }
+    const auto& allowed = agent_programs();
+    if (argv.empty() || std::find(allowed.begin(), allowed.end(), argv[0]) == allowed.end()) {
+      const std::string reason = "runs only fdcosim, fdcosim-fe, fdcosim-dem and fdcosim-coupler, not \"" +
+                                 (argv.empty() ? std::string() : argv[0]) + "\"";
+      log_ << "fdcosim-agent: refused a command: " << reason << std::endl;
+      return send(client, {"refused", id, reason});
+    }
+    const std::string name = argv[0];
+    argv[0] = (options_.bin_dir / name).string();
+    Job job;
+    job.id = id;
+    try {
+      job.child = std::make_unique<ChildProcess>(name, argv, 0);
+    } catch (const std::exception& error) {
+      return send(client, {"refused", id, error.what()});
+    }
+    log_ << "fdcosim-agent: started " << name << " (pid " << job.child->pid() << ")" << std::endl;
+    send(client, {"started", id, std::to_string(job.child->pid())});
+    client.jobs.emplace(id, std::move(job));
+  }
+
+  void read_output(Job& job, bool is_error) {
+    Client* client = nullptr;
+    for (auto& [rid, c] : clients_)
+      if (c.jobs.count(job.id) && &c.jobs.at(job.id) == &job) client = &c;
+    char buffer[65536];
+    const int fd = is_error ? job.child->stderr_fd() : job.child->stdout_fd();
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    std::string& partial = is_error ? job.err_partial : job.out_partial;
+    const char* stream = is_error ? "err" : "out";
+    if (n <= 0) {
+      if (!partial.empty() && client) send(*client, {stream, job.id, partial});
+      partial.clear();
+      is_error ? job.child->close_stderr() : job.child->close_stdout();
+      return;
+    }
+    partial.append(buffer, static_cast<std::size_t>(n));
+    for (std::size_t at; (at = partial.find('\n')) != std::string::npos;) {
+      if (client) send(*client, {stream, job.id, partial.substr(0, at)});
+      partial.erase(0, at + 1);
+    }
+  }
+
+  void send_files(Client& client, const std::string& id, const std::string& folder) {
+    std::size_t count = 0;
+    std::error_code error;
+    if (std::filesystem::is_directory(folder, error))
+      for (const auto& entry : std::filesystem::recursive_directory_iterator(folder, error)) {
+        if (!entry.is_regular_file()) continue;
+        const std::filesystem::path path = entry.path();
+        std::ifstream in(path, std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        send(client, {"file", id, std::filesystem::relative(path, folder).string(),
+                      std::to_string(common::file_crc32(path)), bytes});
+        ++count;
+      }
+    send(client, {"fetched", id, std::to_string(count)});
+  }
+
+  /// A file the launcher sends (a stage folder a participant here reads),
+  /// written unless this host has it already (a shared file system).
+  void store_file(const std::filesystem::path& path, const std::string& crc, const std::string& bytes) {
+    std::error_code error;
+    if (std::filesystem::is_regular_file(path, error) && std::filesystem::file_size(path, error) == bytes.size() &&
+        std::to_string(common::file_crc32(path)) == crc)
+      return;
+    std::filesystem::create_directories(path.parent_path(), error);
+    common::write_file_atomically(path, bytes);
+  }
+
+  void watch() {
+    for (auto it = clients_.begin(); it != clients_.end();) {
+      Client& client = it->second;
+      for (auto& [id, job] : client.jobs) {
+        const auto status = job.child->poll_exit();
+        if (status && !job.exit_sent && job.child->stdout_fd() < 0 && job.child->stderr_fd() < 0) {
+          send(client, {"exit", id, std::to_string(*status), job.child->describe_exit()});
+          job.exit_sent = true;
+          log_ << "fdcosim-agent: " << job.child->name() << " ended: " << job.child->describe_exit() << std::endl;
+        }
+      }
+      const bool running = std::any_of(client.jobs.begin(), client.jobs.end(),
+                                       [](auto& j) { return j.second.child->running(); });
+      if (seconds_since(client.last_heard) > agent_silence_limit && running) {
+        if (!client.stopping_since) {
+          log_ << "fdcosim-agent: the launcher has been silent for " << seconds_since(client.last_heard)
+               << " s: stopping what it started here" << std::endl;
+          client.stopping_since = Clock::now();
+          for (auto& [id, job] : client.jobs) job.child->signal(SIGTERM);
+        } else if (seconds_since(*client.stopping_since) > 3.0) {
+          for (auto& [id, job] : client.jobs) job.child->signal(SIGKILL);
+        }
+      }
+      // A launcher silent for long with nothing running is forgotten.
+      if (!running && seconds_since(client.last_heard) > 60.0)
+        it = clients_.erase(it);
+      else
+        ++it;
+    }
+  }
+
+  const AgentOptions& options_;
+  std::ostream& log_;
+  zmq::context_t context_{1};
+  zmq::socket_t socket_;
+  std::map<std::string, Client> clients_;
+};
+
+}  // namespace
+
+int run_agent(const AgentOptions& options) {
+  Agent agent(options);
+  return agent.serve();
+}
+
+}  // namespace fdcosim::launcher
