@@ -17,9 +17,9 @@ target_compile_definitions(test_coupler_failures PRIVATE FDCOSIM_TEST_PEER="$<TA
 add_dependencies(test_coupler_failures fdcosim-test-peer)
 gtest_discover_tests(test_coupler_failures DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS coupler)
 
-add_executable(test_launcher test_launcher.cpp test_launcher_parts.cpp test_resume_keys.cpp peer_process.cpp)
+add_executable(test_launcher test_launcher.cpp test_launcher_parts.cpp test_resume_keys.cpp test_agent.cpp peer_process.cpp)
 target_link_libraries(test_launcher PRIVATE fdcosim_launcher GTest::gtest_main)
 target_compile_definitions(test_launcher PRIVATE FDCOSIM_TEST_PEER="$<TARGET_FILE:fdcosim-test-peer>"
   FDCOSIM_LAUNCHER="$<TARGET_FILE:fdcosim>" FDCOSIM_COUPLER="$<TARGET_FILE:fdcosim-coupler>")
-add_dependencies(test_launcher fdcosim-test-peer fdcosim fdcosim-coupler)
+add_dependencies(test_launcher fdcosim-test-peer fdcosim fdcosim-coupler fdcosim-agent fdcosim-dem)
 gtest_discover_tests(test_launcher DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS coupler)

@@ -1,0 +1,141 @@
+// fdcosim-agent and the launcher's connection to it, over tcp loopback:
+// it runs only the fdcosim programs of its bin folder, streams their output
+// line by line with their exit status, copies folders both ways without
+// rewriting a file it already has, and a silent agent's processes count as
+// lost within agent_silence_limit.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "fdcosim/launcher/agent.hpp"
+#include "fdcosim/launcher/agent_client.hpp"
+#include "fdcosim/launcher/agent_wire.hpp"
+
+namespace fdcosim::launcher {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+/// An agent serving in a thread of the test on 127.0.0.1:port.
+class LiveAgent {
+ public:
+  explicit LiveAgent(int port) : endpoint_("tcp://127.0.0.1:" + std::to_string(port)) {
+    options_.listen = endpoint_;
+    options_.bin_dir = fs::path(FDCOSIM_LAUNCHER).parent_path();
+    options_.stop = &stop_;
+    options_.log = &log_;
+    thread_ = std::thread([this] { run_agent(options_); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ~LiveAgent() {
+    stop_ = 1;
+    thread_.join();
+  }
+  const std::string& endpoint() const { return endpoint_; }
+
+ private:
+  std::string endpoint_;
+  std::atomic<int> stop_{0};
+  std::ostringstream log_;
+  AgentOptions options_;
+  std::thread thread_;
+};
+
+int free_port() { return 20000 + (::getpid() % 20000); }
+
+int wait_for_exit(AgentConnection& agent, RemoteProcess& process, std::vector<std::string>& lines, double seconds) {
+  const auto begin = Clock::now();
+  while (process.running() && std::chrono::duration<double>(Clock::now() - begin).count() < seconds) {
+    agent.pump();
+    for (const auto& [line, is_error] : process.take_lines()) lines.push_back(line);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  for (const auto& [line, is_error] : process.take_lines()) lines.push_back(line);
+  return process.poll_exit().value_or(-1);
+}
+
+TEST(Agent, RunsAnFdcosimProgramAndStreamsItsOutputAndStatus) {
+  LiveAgent live(free_port());
+  AgentConnection agent(live.endpoint());
+  RemoteProcess& process = agent.start({"fdcosim-dem", "--help"}, "fdcosim-dem");
+  std::vector<std::string> lines;
+  EXPECT_EQ(wait_for_exit(agent, process, lines, 20.0), 0);
+  EXPECT_TRUE(std::any_of(lines.begin(), lines.end(), [](const std::string& l) { return l.rfind("usage:", 0) == 0; }))
+      << lines.size() << " lines, none the usage";
+}
+
+TEST(Agent, RefusesAnythingButTheFdcosimPrograms) {
+  LiveAgent live(free_port() + 1);
+  AgentConnection agent(live.endpoint());
+  try {
+    agent.start({"bash", "-c", "touch /tmp/owned"}, "bash");
+    FAIL() << "the agent ran bash";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("runs only fdcosim"), std::string::npos) << error.what();
+  }
+  try {
+    agent.start({"../../bin/sh"}, "sh");
+    FAIL() << "the agent ran a path";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("runs only fdcosim"), std::string::npos) << error.what();
+  }
+}
+
+TEST(Agent, CopiesFoldersBothWaysAndLeavesAFileItHasAlone) {
+  LiveAgent live(free_port() + 2);
+  AgentConnection agent(live.endpoint());
+  const fs::path root = fs::temp_directory_path() / ("fdcosim-agent-test-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "here" / "sub");
+  std::ofstream(root / "here" / "a.txt") << "alpha";
+  std::ofstream(root / "here" / "sub" / "b.bin") << std::string(100000, '\x7f');
+  EXPECT_EQ(agent.put(root / "here", root / "there"), 2u);
+  std::ifstream b(root / "there" / "sub" / "b.bin", std::ios::binary);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>()),
+            std::string(100000, '\x7f'));
+  // Back again: both files are the same here already (a shared file system): none rewritten.
+  const auto written = fs::last_write_time(root / "here" / "a.txt");
+  EXPECT_EQ(agent.fetch(root / "there", root / "here"), 0u);
+  EXPECT_EQ(fs::last_write_time(root / "here" / "a.txt"), written);
+  std::ofstream(root / "there" / "a.txt") << "changed";
+  EXPECT_EQ(agent.fetch(root / "there", root / "here"), 1u);
+  std::ifstream a(root / "here" / "a.txt");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>()), "changed");
+  fs::remove_all(root);
+}
+
+TEST(Agent, ASilentAgentsProcessesAreLostWithinTheSilenceLimit) {
+  auto live = std::make_unique<LiveAgent>(free_port() + 3);
+  AgentConnection agent(live->endpoint());
+  // A process that outlasts the test: a coupler waiting for solvers that never come.
+  const fs::path folder = fs::temp_directory_path() / ("fdcosim-agent-silent-" + std::to_string(::getpid()));
+  fs::create_directories(folder);
+  std::ofstream(folder / "case.toml") << "[case]\nname = \"waiting\"\n[coupling]\nn_steps = 10\n"
+                                         "endpoint = \"tcp://127.0.0.1:*\"\n";
+  RemoteProcess& last = agent.start({"fdcosim-coupler", "--case", (folder / "case.toml").string(), "--out",
+                                     (folder / "out").string()}, "fdcosim-coupler");
+  live.reset();  // the agent is gone (as its host would be)
+  const auto begin = Clock::now();
+  while (!agent.lost() && std::chrono::duration<double>(Clock::now() - begin).count() < 2 * agent_silence_limit) {
+    agent.pump();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const double seconds = std::chrono::duration<double>(Clock::now() - begin).count();
+  EXPECT_TRUE(agent.lost());
+  EXPECT_LT(seconds, agent_silence_limit + 1.0);
+  EXPECT_NE(last.describe_exit().find("its host was lost"), std::string::npos) << last.describe_exit();
+  fs::remove_all(folder);
+}
+
+}  // namespace
+}  // namespace fdcosim::launcher
