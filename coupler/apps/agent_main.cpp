@@ -22,13 +22,15 @@ const char* usage =
     "usage: fdcosim-agent --listen tcp://ADDRESS:PORT\n"
     "\n"
     "Waits for `fdcosim run` on other hosts: starts the fdcosim programs of its own bin\n"
-    "folder that they ask for (fdcosim, fdcosim-fe, fdcosim-dem, fdcosim-coupler: nothing\n"
-    "else), streams their output back, forwards signals, and sends their result files\n"
-    "back. Stops what a launcher started when that launcher falls silent for 5 s. Binds\n"
-    "only ADDRESS (give this host's address on the network the launcher reaches it by).\n"
+    "folder that they ask for (fdcosim-fe, fdcosim-dem, fdcosim-coupler: nothing else),\n"
+    "streams their output back, forwards signals, and sends their output folders back.\n"
+    "Stops what a launcher started when that launcher falls silent for 5 s. Binds only\n"
+    "ADDRESS: give this host's address on a private network the launcher reaches it by;\n"
+    "whoever reaches the port can run those programs as this user.\n"
     "The case and the folders a solver reads must be at the same paths on this host as\n"
     "on the launching one (a shared file system, or the same checkout); the launcher\n"
-    "sends the case file and the stage folders it names when they are missing here.\n";
+    "sends the case file and the stage folders it names when they are missing here (an\n"
+    "agent creates missing files only, never overwrites one).\n";
 
 std::filesystem::path bin_dir(const char* argv0) {
   char path[PATH_MAX];

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <set>
 #include <stdexcept>
 #include <vector>
 
@@ -40,6 +41,7 @@ struct Client {
   Clock::time_point last_heard = Clock::now();
   std::map<std::string, Job> jobs;
   std::optional<Clock::time_point> stopping_since;  // silent: its jobs are being stopped
+  std::set<std::filesystem::path> output_folders;     // the --out of its jobs: what it may fetch
 };
 
 class Agent {
@@ -147,13 +149,15 @@ class Agent {
     }
     const auto& allowed = agent_programs();
     if (argv.empty() || std::find(allowed.begin(), allowed.end(), argv[0]) == allowed.end()) {
-      const std::string reason = "runs only fdcosim, fdcosim-fe, fdcosim-dem and fdcosim-coupler, not \"" +
+      const std::string reason = "runs only fdcosim-fe, fdcosim-dem and fdcosim-coupler, not \"" +
                                  (argv.empty() ? std::string() : argv[0]) + "\"";
       log_ << "fdcosim-agent: refused a command: " << reason << std::endl;
       return send(client, {"refused", id, reason});
     }
     const std::string name = argv[0];
     argv[0] = (options_.bin_dir / name).string();
+    for (std::size_t k = 1; k + 1 < argv.size(); ++k)
+      if (argv[k] == "--out") client.output_folders.insert(std::filesystem::absolute(argv[k + 1]).lexically_normal());
     Job job;
     job.id = id;
     try {
@@ -191,6 +195,10 @@ class Agent {
   void send_files(Client& client, const std::string& id, const std::string& folder) {
     std::size_t count = 0;
     std::error_code error;
+    if (!client.output_folders.count(std::filesystem::absolute(folder).lexically_normal())) {
+      log_ << "fdcosim-agent: refused to send " << folder << ": not the output folder of a process it ran" << std::endl;
+      return send(client, {"fetched", id, "0"});
+    }
     if (std::filesystem::is_directory(folder, error))
       for (const auto& entry : std::filesystem::recursive_directory_iterator(folder, error)) {
         if (!entry.is_regular_file()) continue;
@@ -204,13 +212,15 @@ class Agent {
     send(client, {"fetched", id, std::to_string(count)});
   }
 
-  /// A file the launcher sends (a stage folder a participant here reads),
-  /// written unless this host has it already (a shared file system).
+  /// A file the launcher sends (the case, a stage folder a participant here
+  /// reads), written only if this host lacks it: an agent never overwrites.
   void store_file(const std::filesystem::path& path, const std::string& crc, const std::string& bytes) {
     std::error_code error;
-    if (std::filesystem::is_regular_file(path, error) && std::filesystem::file_size(path, error) == bytes.size() &&
-        std::to_string(common::file_crc32(path)) == crc)
+    if (std::filesystem::exists(path, error)) {
+      if (std::filesystem::file_size(path, error) != bytes.size() || std::to_string(common::file_crc32(path)) != crc)
+        log_ << "fdcosim-agent: kept " << path.string() << ", which differs from the launcher's copy" << std::endl;
       return;
+    }
     std::filesystem::create_directories(path.parent_path(), error);
     common::write_file_atomically(path, bytes);
   }

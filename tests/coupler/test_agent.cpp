@@ -1,8 +1,9 @@
 // fdcosim-agent and the launcher's connection to it, over tcp loopback:
 // it runs only the fdcosim programs of its bin folder, streams their output
-// line by line with their exit status, copies folders both ways without
-// rewriting a file it already has, and a silent agent's processes count as
-// lost within agent_silence_limit.
+// line by line with their exit status, creates missing files only, sends
+// back only the output folder of a process it ran, never rewrites a file a
+// host has already, and a silent agent's processes count as lost within
+// agent_silence_limit.
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -84,6 +85,12 @@ TEST(Agent, RefusesAnythingButTheFdcosimPrograms) {
     EXPECT_NE(std::string(error.what()).find("runs only fdcosim"), std::string::npos) << error.what();
   }
   try {
+    agent.start({"fdcosim", "run", "case-with-a-report-command"}, "fdcosim");
+    FAIL() << "the agent ran the launcher";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("runs only fdcosim"), std::string::npos) << error.what();
+  }
+  try {
     agent.start({"../../bin/sh"}, "sh");
     FAIL() << "the agent ran a path";
   } catch (const std::runtime_error& error) {
@@ -91,7 +98,7 @@ TEST(Agent, RefusesAnythingButTheFdcosimPrograms) {
   }
 }
 
-TEST(Agent, CopiesFoldersBothWaysAndLeavesAFileItHasAlone) {
+TEST(Agent, CopiesFoldersBothWaysWithinWhatItMay) {
   LiveAgent live(free_port() + 2);
   AgentConnection agent(live.endpoint());
   const fs::path root = fs::temp_directory_path() / ("fdcosim-agent-test-" + std::to_string(::getpid()));
@@ -103,14 +110,22 @@ TEST(Agent, CopiesFoldersBothWaysAndLeavesAFileItHasAlone) {
   std::ifstream b(root / "there" / "sub" / "b.bin", std::ios::binary);
   EXPECT_EQ(std::string((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>()),
             std::string(100000, '\x7f'));
-  // Back again: both files are the same here already (a shared file system): none rewritten.
-  const auto written = fs::last_write_time(root / "here" / "a.txt");
-  EXPECT_EQ(agent.fetch(root / "there", root / "here"), 0u);
-  EXPECT_EQ(fs::last_write_time(root / "here" / "a.txt"), written);
-  std::ofstream(root / "there" / "a.txt") << "changed";
-  EXPECT_EQ(agent.fetch(root / "there", root / "here"), 1u);
-  std::ifstream a(root / "here" / "a.txt");
-  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>()), "changed");
+  // It never overwrites: a changed file sent again leaves its copy as it was.
+  std::ofstream(root / "here" / "a.txt") << "alphabet";
+  agent.put(root / "here", root / "there");
+  std::ifstream kept(root / "there" / "a.txt");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(kept)), std::istreambuf_iterator<char>()), "alpha");
+  // It sends back only the output folder of a process it ran for this launcher.
+  EXPECT_EQ(agent.fetch(root / "there", root / "back"), 0u);
+  EXPECT_FALSE(fs::exists(root / "back"));
+  RemoteProcess& process = agent.start({"fdcosim-dem", "--help", "--out", (root / "there").string()}, "fdcosim-dem");
+  std::vector<std::string> lines;
+  wait_for_exit(agent, process, lines, 20.0);
+  EXPECT_EQ(agent.fetch(root / "there", root / "back"), 2u);
+  // A file this host has already with the same bytes (a shared file system) is not rewritten.
+  const auto written = fs::last_write_time(root / "back" / "a.txt");
+  EXPECT_EQ(agent.fetch(root / "there", root / "back"), 0u);
+  EXPECT_EQ(fs::last_write_time(root / "back" / "a.txt"), written);
   fs::remove_all(root);
 }
 

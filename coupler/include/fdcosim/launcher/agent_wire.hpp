@@ -10,8 +10,11 @@
 //   ping                                  pong
 //
 // ARGV_JSON is a JSON array: a program of the agent's own bin folder
-// (fdcosim, fdcosim-fe, fdcosim-dem, fdcosim-coupler: nothing else runs),
-// then its arguments. Silence of more than agent_silence_limit seconds on
+// (fdcosim-fe, fdcosim-dem, fdcosim-coupler: nothing else runs), then its
+// arguments. `put` (launcher -> agent: put ID PATH CRC32 BYTES ..., then
+// put-done ID COUNT, answered by stored ID COUNT) only creates files that
+// are missing; `fetch` reads only a folder given as --out to a process this
+// launcher started. Silence of more than agent_silence_limit seconds on
 // either side means the other is gone: the agent stops what it runs for
 // that launcher, the launcher counts the host as lost.
 #pragma once
@@ -26,9 +29,10 @@ namespace fdcosim::launcher {
 inline constexpr double agent_ping_interval = 0.5;
 inline constexpr double agent_silence_limit = 5.0;
 
-/// The programs an agent runs, from its own bin folder.
+/// The programs an agent runs, from its own bin folder: the solvers and the
+/// coupler (not the launcher, whose [report] command may name any program).
 inline const std::vector<std::string>& agent_programs() {
-  static const std::vector<std::string> programs{"fdcosim", "fdcosim-fe", "fdcosim-dem", "fdcosim-coupler"};
+  static const std::vector<std::string> programs{"fdcosim-fe", "fdcosim-dem", "fdcosim-coupler"};
   return programs;
 }
 
