@@ -134,7 +134,9 @@ class Supervisor {
     w->log.open(out_ / "logs" / (tag + ".log"), plan_.resume_from ? std::ios::app : std::ios::trunc);
     if (plan_.resume_from) w->log << "---- resumed from " << plan_.resume_from->string() << std::endl;
     const std::string name = std::filesystem::path(argv[0]).filename().string();
-    const Placement placement = role ? placement_.of(*role) : Placement{};
+    Placement placement = role ? placement_.of(*role) : Placement{};
+    // By hand only where a coupler waits for it: a manual solver's stages run here.
+    if (placement.kind == Placement::Kind::manual && plan_.stage) placement = Placement{};
     if (placement.kind == Placement::Kind::agent) {
       auto& agent = agents_[placement.agent_endpoint];
       if (!agent) agent = std::make_unique<AgentConnection>(placement.agent_endpoint);
