@@ -5,7 +5,8 @@
 // pipe, i.e. with every kind of history the DEM carries, and with the top
 // wall a flexible membrane (wall_membrane.hpp), whose nodes are state too. Tolerance: none
 // (exact equality of every coordinate and velocity). Also: repeated runs are
-// identical, and a state does not load into a scene with other boundaries.
+// identical, the largest overlap seen carries across a restart, and a state
+// does not load into a scene with other boundaries.
 #include "fdcosim/dem/scenes/box_scene.hpp"
 #include "fdcosim/dem/scenes/packing.hpp"
 #include "fdcosim/dem/io/state_io.hpp"
@@ -143,6 +144,47 @@ TEST_P(IoState, RepeatedRunsAreIdentical) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Threads, IoState, ::testing::Values(1, 2));
+
+// The guards' records are state too: a restarted run keeps the largest
+// overlap seen so far, and measures it at its first step as the saving run
+// does at the neighbour rebuild its save asked for. Two grains pressed into
+// each other (no gravity, no damping), their overlap growing at every step:
+// the record after the first step past the save is that step's, in both.
+// Tolerance: none (the same numbers from the same arrays).
+TEST(IoStateMonitors, TheLargestOverlapSeenContinuesAcrossARestart) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("fdcosim_test_state_overlap_" + std::to_string(::getpid()) + ".h5");
+  const auto make = [] {
+    MaterialTable materials;
+    materials.add({"soil", 150e6, 2720.0});
+    ParticleStore particles;
+    particles.add_sphere(Vec3(0.0, 0.0, 0.0), 0.01, 0, materials);
+    particles.add_sphere(Vec3(0.02 - 1e-9, 0.0, 0.0), 0.01, 0, materials);
+    particles.velocity = {Vec3(0.5, 0, 0), Vec3(-0.5, 0, 0)};
+    SimulationSettings settings;
+    settings.threads = 1;
+    settings.timestep = 1e-6;  // the overlap grows for some 60 steps
+    settings.integrator.gravity = Vec3::Zero();
+    settings.integrator.local_damping = 0.0;
+    auto simulation = std::make_unique<Simulation>(std::move(particles), std::move(materials), settings);
+    simulation->set_overlap_warning(1e-9, nullptr);
+    return simulation;
+  };
+  auto original = make();
+  original->run(5);
+  save_state(*original, path);
+  original->step();
+  auto restarted = make();
+  load_state(*restarted, path);
+  restarted->step();
+  const Simulation::OverlapRecord& a = original->largest_overlap_seen();
+  const Simulation::OverlapRecord& b = restarted->largest_overlap_seen();
+  EXPECT_EQ(a.step, 5);  // the save's rebuild measured it
+  EXPECT_EQ(b.step, a.step);
+  EXPECT_EQ(b.overlap.ratio, a.overlap.ratio);
+  EXPECT_EQ(b.time, a.time);
+  std::filesystem::remove(path);
+}
 
 TEST(IoStateErrors, RefusesASceneWithOtherBoundaries) {
   const auto path = std::filesystem::temp_directory_path() /

@@ -158,7 +158,10 @@ void Simulation::prepare_step() {
   if (rebuild_due()) {
     rebuild_neighbours(nullptr);
     check_overlaps();  // overlaps grow smoothly: at the rebuilds is soon enough
+  } else if (overlap_check_pending_) {
+    check_overlaps();
   }
+  overlap_check_pending_ = false;
   step_energy_ = EnergyLedger{};
   EnergyLedger* energy = settings_.track_energy ? &step_energy_ : nullptr;
   compute_pair_forces(energy);

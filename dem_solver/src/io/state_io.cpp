@@ -13,7 +13,10 @@ namespace fdcosim::dem {
 
 namespace {
 
-constexpr std::int64_t kFormat = 1;
+// 2: with the monitors (/state/monitors) and the boundaries' counters; a
+// file of format 1 loads with them started afresh.
+constexpr std::int64_t kFormat = 2;
+constexpr std::int64_t kOldestFormat = 1;
 
 std::vector<double> flatten(const std::vector<Vec3>& values) {
   std::vector<double> flat;
@@ -238,6 +241,75 @@ void load_surface_history(const Hdf5File& file, const std::string& group, Triang
             [](const auto& a, const auto& b) { return a.slot < b.slot; });
 }
 
+// What the guards and the energy bookkeeping carry across steps.
+void write_monitors(Hdf5File& file, const Simulation::MonitorState& m) {
+  const std::string group = "/state/monitors";
+  file.ensure_group(group);
+  const Simulation::OverlapRecord& seen = m.largest_overlap_seen;
+  file.write(group + "/largest_overlap_seen",
+             std::vector<double>{seen.overlap.ratio, seen.overlap.overlap, seen.time});
+  file.write(group + "/largest_overlap_seen_ids", std::vector<std::uint64_t>{seen.overlap.id1, seen.overlap.id2});
+  file.set_attribute(group, "largest_overlap_seen_step", seen.step);
+  file.set_attribute(group, "overlap_warned", std::int64_t(m.overlap_warned ? 1 : 0));
+  file.set_attribute(group, "absolute_work", m.absolute_work);
+  file.set_attribute(group, "energy_initial_pending", std::int64_t(m.energy_initial_pending ? 1 : 0));
+}
+
+Simulation::MonitorState read_monitors(const Hdf5File& file) {
+  const std::string group = "/state/monitors";
+  Simulation::MonitorState m;
+  const std::vector<double> seen = file.read_doubles(group + "/largest_overlap_seen");
+  const std::vector<std::uint64_t> ids = file.read_uint64(group + "/largest_overlap_seen_ids");
+  if (seen.size() != 3 || ids.size() != 2) {
+    throw StateFileError(file.path().string() + ": " + group + "/largest_overlap_seen must hold 3 values and " +
+                         group + "/largest_overlap_seen_ids 2, found " + std::to_string(seen.size()) + " and " +
+                         std::to_string(ids.size()));
+  }
+  m.largest_overlap_seen.overlap = {seen[0], seen[1], ids[0], ids[1]};
+  m.largest_overlap_seen.time = seen[2];
+  m.largest_overlap_seen.step = file.attribute_int64(group, "largest_overlap_seen_step");
+  m.overlap_warned = file.attribute_int64(group, "overlap_warned") == 1;
+  m.absolute_work = file.attribute_double(group, "absolute_work");
+  m.energy_initial_pending = file.attribute_int64(group, "energy_initial_pending") == 1;
+  return m;
+}
+
+// A boundary's counts kept over the run (tunnelled grains, the interface's
+// work on the grains): the run's outputs and its tunnelling guard read them.
+void save_counters(Hdf5File& file, const std::string& group, Boundary& boundary) {
+  if (auto* wall = dynamic_cast<PlanarWall*>(&boundary)) {
+    file.set_attribute(group, "n_tunnelled", std::uint64_t(wall->n_tunnelled()));
+    file.set_attribute(group, "first_tunnelling", wall->first_tunnelling());
+  }
+  if (auto* surface = dynamic_cast<TriangleSurface*>(&boundary)) {
+    file.set_attribute(group, "work_on_particles", surface->work_on_particles());
+    file.set_attribute(group, "n_tunnel_events", std::uint64_t(surface->n_tunnel_events()));
+    std::vector<std::uint64_t> events;  // particle id, triangle, step
+    for (const TunnelEvent& e : surface->tunnel_events())
+      events.insert(events.end(), {e.particle_id, e.triangle, std::uint64_t(e.step)});
+    file.write(group + "/tunnel_events", events, 3);
+  }
+}
+
+void load_counters(const Hdf5File& file, const std::string& group, Boundary& boundary) {
+  if (auto* wall = dynamic_cast<PlanarWall*>(&boundary)) {
+    wall->restore_tunnelling(std::size_t(file.attribute_uint64(group, "n_tunnelled")),
+                             file.attribute_text(group, "first_tunnelling"));
+  }
+  if (auto* surface = dynamic_cast<TriangleSurface*>(&boundary)) {
+    const std::vector<std::uint64_t> flat = file.read_uint64(group + "/tunnel_events");
+    if (flat.size() % 3 != 0) {
+      throw StateFileError(file.path().string() + ": " + group + "/tunnel_events holds " +
+                           std::to_string(flat.size()) + " values, expected 3 per event");
+    }
+    std::vector<TunnelEvent> events;
+    for (std::size_t k = 0; k < flat.size(); k += 3)
+      events.push_back({std::uint32_t(flat[k]), std::uint32_t(flat[k + 1]), std::int64_t(flat[k + 2])});
+    surface->restore_counters(file.attribute_double(group, "work_on_particles"),
+                              std::size_t(file.attribute_uint64(group, "n_tunnel_events")), std::move(events));
+  }
+}
+
 std::string boundary_group(std::size_t k) { return "/state/boundaries/" + std::to_string(k); }
 
 const char* kind_of(Boundary& boundary) {
@@ -290,15 +362,19 @@ void save_state(Simulation& simulation, const std::filesystem::path& path) {
     if (auto* servo = dynamic_cast<ServoWall*>(&boundary)) save_servo(file, group, *servo);
     if (auto* wall = dynamic_cast<PlanarWall*>(&boundary)) save_planar(file, group, *wall, p);
     if (auto* surface = dynamic_cast<TriangleSurface*>(&boundary)) save_surface(file, group, *surface, p);
+    save_counters(file, group, boundary);
   }
   write_energy(file, simulation.energy());
+  write_monitors(file, simulation.monitor_state());
   simulation.particles_changed();  // see the header: both runs rebuild now
 }
 
 void load_state(Simulation& simulation, const std::filesystem::path& path) {
   const Hdf5File file(path, Hdf5File::Mode::read);
-  if (file.attribute_int64("/state", "format") != kFormat) {
-    throw StateFileError(path.string() + ": unknown state format");
+  const std::int64_t format = file.attribute_int64("/state", "format");
+  if (format < kOldestFormat || format > kFormat) {
+    throw StateFileError(path.string() + ": /state@format is " + std::to_string(format) + ", this program reads " +
+                         std::to_string(kOldestFormat) + " to " + std::to_string(kFormat));
   }
   const auto n_boundaries = std::size_t(file.attribute_int64("/state/boundaries", "count"));
   if (n_boundaries != simulation.n_boundaries()) {
@@ -392,8 +468,10 @@ void load_state(Simulation& simulation, const std::filesystem::path& path) {
     if (auto* surface = dynamic_cast<TriangleSurface*>(&boundary)) {
       load_surface_history(file, group, *surface, slots);
     }
+    if (format >= 2) load_counters(file, group, boundary);
   }
   simulation.restore_energy(read_energy(file));
+  if (format >= 2) simulation.restore_monitor_state(read_monitors(file));
 }
 
 }  // namespace fdcosim::dem

@@ -32,6 +32,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fdcosim::dem {
@@ -51,6 +52,13 @@ class PlanarWall : public Boundary {
   std::size_t n_contacts() const override { return n_contacts_; }
   std::size_t n_tunnelled() const override { return n_tunnelled_; }
   std::string first_tunnelling() const override { return first_tunnelling_; }
+  /// For restart files: the tunnelling count and its first report (the
+  /// warning is not printed again).
+  void restore_tunnelling(std::size_t n_tunnelled, std::string first_tunnelling) {
+    n_tunnelled_ = n_tunnelled;
+    first_tunnelling_ = std::move(first_tunnelling);
+    tunnel_reported_ = !first_tunnelling_.empty();
+  }
   std::size_t memory_bytes() const override;
 
   const Vec3& point() const { return point_; }

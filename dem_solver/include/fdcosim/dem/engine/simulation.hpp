@@ -101,7 +101,13 @@ class Simulation {
     time_ = time;
     step_ = step;
   }
-  void rebuild_now() { rebuild_neighbours(nullptr); }
+  /// The restart's rebuild. The overlap check that a rebuild in a step makes
+  /// (set_overlap_limit, set_overlap_warning) is made at the next
+  /// prepare_step(), as in the run that saved, which rebuilt there.
+  void rebuild_now() {
+    rebuild_neighbours(nullptr);
+    overlap_check_pending_ = true;
+  }
   PairList& pair_list() { return neighbours_.pairs(); }
   void restore_energy(const EnergyLedger& ledger) {
     energy_ = ledger;
@@ -158,6 +164,24 @@ class Simulation {
     double time = 0.0;
   };
   const OverlapRecord& largest_overlap_seen() const { return largest_overlap_seen_; }
+  /// What the guards and the energy bookkeeping carry from step to step
+  /// besides the particles and boundaries, for restart files (state_io.hpp):
+  /// a restarted run stops, warns and balances its energy as the saved one.
+  struct MonitorState {
+    OverlapRecord largest_overlap_seen;
+    bool overlap_warned = false;
+    double absolute_work = 0.0;           ///< J, the kinetic energy guard's
+    bool energy_initial_pending = false;  ///< the next step adds the initial elastic energy
+  };
+  MonitorState monitor_state() const {
+    return {largest_overlap_seen_, overlap_warned_, absolute_work_, energy_initial_pending_};
+  }
+  void restore_monitor_state(const MonitorState& state) {
+    largest_overlap_seen_ = state.largest_overlap_seen;
+    overlap_warned_ = state.overlap_warned;
+    absolute_work_ = state.absolute_work;
+    energy_initial_pending_ = state.energy_initial_pending;
+  }
   void set_local_damping(double damping) { settings_.integrator.local_damping = damping; }
 
   /// Energy bookkeeping (only when settings.track_energy).
@@ -244,6 +268,7 @@ class Simulation {
   bool overlap_warned_ = false;
   std::function<void(const std::string&)> overlap_warn_;
   OverlapRecord largest_overlap_seen_;
+  bool overlap_check_pending_ = false;  // rebuild_now() rebuilt without it
   double runaway_speed2_ = std::numeric_limits<double>::infinity();  // from overlap_limit_ and the materials
   std::size_t tunnelled_limit_ = std::numeric_limits<std::size_t>::max();
   std::vector<ThreadScratch> scratch_;

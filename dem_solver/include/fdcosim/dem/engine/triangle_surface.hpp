@@ -179,6 +179,12 @@ class TriangleSurface : public Boundary {
 
   const std::vector<TunnelEvent>& tunnel_events() const { return tunnel_events_; }
   std::size_t n_tunnel_events() const { return n_tunnel_events_; }
+  /// For restart files: the work on the particles and the tunnelling record.
+  void restore_counters(double work_on_particles, std::size_t n_tunnel_events, std::vector<TunnelEvent> kept_events) {
+    work_on_particles_ = work_on_particles;
+    n_tunnel_events_ = n_tunnel_events;
+    tunnel_events_ = std::move(kept_events);
+  }
 
   /// State for restart files.
   ParticleKeyedHistory<SurfaceContactState>& history() { return history_; }

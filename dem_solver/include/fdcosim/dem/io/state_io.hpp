@@ -5,7 +5,10 @@
 // contact (keyed by particle ids), the state of every boundary (planar and
 // servo walls: position, velocity, servo mode and settings, contact
 // histories; triangle surfaces: vertex positions and velocities, contact
-// histories with their last normals), and the energy ledger.
+// histories with their last normals; their tunnelling counts and the
+// surfaces' work on the grains), the energy ledger, and what the run's
+// guards carry across steps (the largest overlap seen, the energy guard's
+// work, Simulation::MonitorState).
 //
 // How the exactness is obtained: the neighbour list (its rows, its thread
 // partition, the particles' sorting) is not stored; instead save_state asks
@@ -15,9 +18,15 @@
 // step from identical arrays. (A run that never saved would rebuild at other
 // steps and differ at round-off level, as two runs with different skins do.)
 //
-// File layout (all SI): /state @time @step @dt @format; /state/particles/*;
-// /state/pairs/{ids, shear_force, rolling_moment, twisting_moment};
-// /state/boundaries/<k>/... with @name and @kind; /state/energy (ledger).
+// File layout (all SI): /state @time @step @dt @format (2; a file of
+// format 1 loads with the counters and monitors started afresh);
+// /state/particles/*; /state/pairs/{ids, shear_force, rolling_moment,
+// twisting_moment}; /state/boundaries/<k>/... with @name and @kind (walls
+// @n_tunnelled @first_tunnelling; surfaces @work_on_particles
+// @n_tunnel_events, tunnel_events (K x 3: particle id, triangle, step));
+// /state/energy (ledger); /state/monitors/{largest_overlap_seen (ratio,
+// overlap, time), largest_overlap_seen_ids} @largest_overlap_seen_step
+// @overlap_warned @absolute_work @energy_initial_pending.
 #pragma once
 
 #include <fdcosim/dem/engine/simulation.hpp>
