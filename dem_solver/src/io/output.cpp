@@ -39,6 +39,29 @@ void TimeSeries::record(const std::vector<double>& row) {
   ++n_rows_;
 }
 
+void TimeSeries::restore_rows(const std::vector<std::vector<double>>& columns) {
+  if (n_rows_ != 0) throw std::logic_error("TimeSeries::restore_rows on a series with rows");
+  if (columns.size() != columns_.size()) {
+    throw std::invalid_argument("time series: " + std::to_string(columns.size()) + " columns to restore for " +
+                                std::to_string(columns_.size()));
+  }
+  const std::size_t n = columns.empty() ? 0 : columns.front().size();
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    if (columns[k].size() != n) {
+      throw std::invalid_argument("time series: column " + columns_[k] + " has " +
+                                  std::to_string(columns[k].size()) + " rows to restore, column " + columns_[0] +
+                                  " " + std::to_string(n));
+    }
+  }
+  std::vector<double> row(columns.size());
+  for (std::size_t r = 0; r < n; ++r) {
+    for (std::size_t k = 0; k < columns.size(); ++k) row[k] = columns[k][r];
+    record(row);
+  }
+}
+
+std::uint64_t TimeSeries::csv_bytes() { return std::uint64_t(csv_.tellp()); }
+
 void TimeSeries::close() {
   if (closed_) return;
   closed_ = true;

@@ -87,6 +87,30 @@ SnapshotWriter::SnapshotWriter(const std::filesystem::path& directory)
   std::filesystem::create_directories(directory_);
 }
 
+void SnapshotWriter::resume(std::vector<Frame> frames, std::unordered_map<std::uint32_t, Vec3> first_positions) {
+  for (const Frame& f : frames) {
+    if (!std::filesystem::exists(directory_ / f.file)) {
+      throw std::runtime_error((directory_ / f.file).string() +
+                               ": a snapshot written before the checkpoint is missing from the output folder");
+    }
+  }
+  // The frames of the interrupted run past the checkpoint: particles_NNNNNN.h5
+  // with NNNNNN at or past the frames kept (write() names them by count).
+  for (const auto& entry : std::filesystem::directory_iterator(directory_)) {
+    const std::string name = entry.path().filename().string();
+    const std::string prefix = "particles_", suffix = ".h5";
+    if (name.size() <= prefix.size() + suffix.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+      continue;
+    const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+    if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (std::stoull(digits) >= frames.size()) std::filesystem::remove(entry.path());
+  }
+  frames_ = std::move(frames);
+  first_position_ = std::move(first_positions);
+  write_xdmf();
+}
+
 std::vector<double> SnapshotWriter::displacements(const ParticleStore& p) {
   // Slots are re-sorted at every neighbour-list rebuild: match by id.
   if (frames_.empty()) {

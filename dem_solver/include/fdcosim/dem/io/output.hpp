@@ -28,6 +28,7 @@
 #include <fdcosim/dem/engine/triangle_surface.hpp>
 
 #include <filesystem>
+#include <cstdint>
 #include <fstream>
 #include <limits>
 #include <string>
@@ -58,14 +59,26 @@ class SnapshotWriter {
   std::size_t n_frames() const { return frames_.size(); }
   const std::filesystem::path& xdmf_path() const { return xdmf_; }
 
- private:
+  /// A written frame, as the XDMF lists it.
   struct Frame {
-    std::string file;  // relative to the directory
+    std::string file;  ///< relative to the directory
     double time;
     std::size_t n_particles;
     std::size_t n_contacts;
-    std::size_t n_interface_vertices, n_interface_triangles;  // 0: no interface
+    std::size_t n_interface_vertices, n_interface_triangles;  ///< 0: no interface
   };
+  const std::vector<Frame>& frames() const { return frames_; }
+  /// The first frame's positions by particle id (the displacements' origin).
+  const std::unordered_map<std::uint32_t, Vec3>& first_positions() const { return first_position_; }
+  /// A resumed run (checkpoints): the writer as it was after `frames`, with
+  /// the first frame's positions. The frame files of the directory past
+  /// those (an interrupted run's, written after its checkpoint) are removed,
+  /// so that the resumed run writes the same frames under the same names;
+  /// a listed frame missing from the directory is refused, naming it. The
+  /// XDMF is rewritten.
+  void resume(std::vector<Frame> frames, std::unordered_map<std::uint32_t, Vec3> first_positions);
+
+ private:
   void write_xdmf() const;
   std::vector<double> displacements(const ParticleStore& particles);
 
@@ -90,6 +103,14 @@ class TimeSeries {
   void record(const std::vector<double>& row);
   /// Writes the HDF5 file (also done by the destructor, errors then ignored).
   void close();
+  /// A resumed run (checkpoints): the rows recorded up to the checkpoint,
+  /// one vector per column, recorded again. The CSV is then byte for byte
+  /// what the interrupted run had written up to there (the same numbers in
+  /// the same format), whatever it wrote after or lost. Only on a series
+  /// without rows.
+  void restore_rows(const std::vector<std::vector<double>>& columns);
+  /// Bytes of the CSV written so far (header and rows).
+  std::uint64_t csv_bytes();
 
   const std::vector<std::string>& columns() const { return columns_; }
   std::size_t n_rows() const { return n_rows_; }

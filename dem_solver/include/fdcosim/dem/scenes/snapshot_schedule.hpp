@@ -55,6 +55,19 @@ class SnapshotSchedule {
   /// on the same step), or an empty string when none is.
   std::string after_step(double leading_end_displacement);
 
+  /// What the schedule carries from step to step (a checkpoint's).
+  struct State {
+    std::vector<double> pending;  ///< m, ascending, not yet reached
+    bool first_step_done = false;
+    bool pull_started = false;
+  };
+  State state() const { return {pending_, first_step_done_, pull_started_}; }
+  void restore(const State& state) {
+    pending_ = state.pending;
+    first_step_done_ = state.first_step_done;
+    pull_started_ = state.pull_started;
+  }
+
  private:
   std::vector<double> pending_;  // ascending, not yet reached
   bool first_step_done_ = false;

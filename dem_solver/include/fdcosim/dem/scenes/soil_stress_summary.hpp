@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fdcosim::dem {
@@ -44,12 +45,21 @@ class SoilStressSummary {
   /// any observation.
   void write(const std::filesystem::path& json_path, const std::filesystem::path& h5_path) const;
 
- private:
+  /// A kept state, with the snapshot's reason and leading-end displacement (m).
   struct Moment {
     std::string reason;
     double leading_end_displacement;
     SoilContactState state;
   };
+  const std::optional<Moment>& before_pull() const { return before_pull_; }
+  const std::optional<Moment>& pulled() const { return pulled_; }
+  /// A resumed run (checkpoints): the moments kept up to its checkpoint.
+  void restore(std::optional<Moment> before_pull, std::optional<Moment> pulled) {
+    before_pull_ = std::move(before_pull);
+    pulled_ = std::move(pulled);
+  }
+
+ private:
   double pipe_radius_;
   std::optional<Moment> before_pull_, pulled_;
 };
