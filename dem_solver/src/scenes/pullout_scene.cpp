@@ -6,15 +6,16 @@
 // soil receives the pipe's surface positions and sends back its forces
 // (eq. 12-13). Writes dem_interface.csv/.h5, dem_energy.csv/.h5, snapshots,
 // dem_summary.json (the soil stress per slab) and dem_state.h5
-// (cases/pullout_quick/README.md).
+// (cases/pullout_quick/README.md; pullout_run.hpp). At the coupler's request
+// it writes its part of a checkpoint at the top of a step, and a resumed run
+// continues from one (pullout_checkpoint.hpp).
 #include "scene_list.hpp"
 
 #include "fdcosim/dem/scenes/coupled.hpp"
-#include "fdcosim/dem/io/output.hpp"
 #include "fdcosim/dem/io/particle_io.hpp"
 #include "fdcosim/dem/scenes/box_scenes.hpp"
-#include "fdcosim/dem/scenes/snapshot_schedule.hpp"
-#include "fdcosim/dem/scenes/soil_stress_summary.hpp"
+#include "fdcosim/dem/scenes/pullout_checkpoint.hpp"
+#include "fdcosim/dem/scenes/pullout_run.hpp"
 #include "fdcosim/dem/io/state_io.hpp"
 #include "fdcosim/protocol/participant_link.hpp"
 
@@ -87,45 +88,29 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
     soil.attach_interface(start.triangles, start.vertex_coordinates);
     if (!start.vertex_masses.empty() && settings.interface_step_limit) soil.set_vertex_masses(start.vertex_masses);
     soil.set_timestep(link.dt());
-    // The stable step announced to the coupler: the grains' own (HELLO),
-    // lowered when the interface springs against the pipe's masses need it.
-    double announced_step = soil.stable_timestep();
-    double shortest_interface_step = INFINITY;
     const std::filesystem::path results = start.output_dir.empty() ? out : std::filesystem::path(start.output_dir);
     std::filesystem::create_directories(results);
-    // Snapshots for the soil displacement field and the contact network of
-    // paper Figures 15-16: after the first step, at the pull start, at each
-    // [dem.output] snapshots_at leading-end displacement, and at the end.
-    SnapshotWriter snapshots(results / "snapshots");
-    SnapshotSchedule snapshot_schedule(settings.snapshots_at);
-    const LeadingEnd leading_end(start.vertex_coordinates);
-    SoilStressSummary soil_stress(interface_radius(start.vertex_coordinates));  // at the snapshots
-    double leading_end_displacement = 0.0;
-    bool walls_held = false;
     if (settings.front_opening_radius > 0.0)  // cut by attach_interface about the FE pipe's axis
       std::cout << "front wall: an opening of radius " << settings.front_opening_radius
                 << " m about the pipe's axis" << std::endl;
-    TimeSeries series(results / "dem_interface.csv", results / "dem_interface.h5",
-                      {"time", "force_x", "force_y", "force_z", "n_contacts", "normal_force_sum", "top_stress",
-                       "side_stress_y_min", "side_stress_y_max", "front_stress", "tunnelled",
-                       "leading_end_displacement", "largest_overlap_ratio"});
-    // The soil's side of the coupled energy balance (tools/pullout_report.py):
-    // its ledger (energy.hpp) from the run's start, and the work of the
-    // pipe's motion on the grains, which the FE's work of the soil's forces
-    // on the pipe should cancel.
-    std::optional<TimeSeries> energy_series;
-    if (settings.energy_balance) {
-      soil.simulation().set_energy_tracking(true);
-      soil.interface().reset_work_on_particles();
-      std::vector<std::string> columns{"time"};
-      for (const std::string& c : energy_columns()) columns.push_back(c);
-      columns.push_back("interface_work");
-      energy_series.emplace(results / "dem_energy.csv", results / "dem_energy.h5", columns);
-    }
-    const auto record_every = std::max<std::uint64_t>(1, std::uint64_t(settings.record_interval / link.dt()));
+    PulloutSoilRun run(settings, soil, start.vertex_coordinates, results, link.dt());
+    PulloutLoopState& loop = run.loop();
+    // A resumed run continues from the start of its checkpoint's step, with
+    // the soil, this loop's numbers and the outputs as they were there.
+    std::uint64_t first_step = 0;
     double t = 0.0;
+    if (start.resumed()) {
+      read_pullout_checkpoint(start.resume_file, start.resume_step, start.resume_time, run);
+      first_step = start.resume_step;
+      t = start.resume_time;
+      std::cout << "fdcosim-dem: resumed at step " << first_step << " (t = " << t << " s) from "
+                << start.resume_file << std::endl;
+    }
     const auto run_start = std::chrono::steady_clock::now();
-    for (std::uint64_t n = 0; n < link.n_steps(); ++n) {
+    for (std::uint64_t n = first_step; n < link.n_steps(); ++n) {
+      // The state at the start of step n, before any of its work.
+      if (const auto request = link.checkpoint_due(n))
+        link.report_checkpoint(n, t, write_pullout_checkpoint(request->directory, n, t, run));
       // The grains' own forces of step n while the FE computes the positions
       // of t_n (coupler/README.md, "overlap"); a timestep change reaches the
       // DEM a step early for this.
@@ -152,70 +137,27 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
         throw std::runtime_error(message.str());
       }
       link.send_forces(n, t, forces);
-      shortest_interface_step = std::min(shortest_interface_step, limit.dt);
+      loop.shortest_interface_step = std::min(loop.shortest_interface_step, limit.dt);
       // Only a step in use past the bound is lowered (the bound, Gershgorin's,
       // is conservative; the runs below it are left as they are).
-      if (limit.dt < link.dt() && limit.dt < 0.99 * announced_step) {
+      if (limit.dt < link.dt() && limit.dt < 0.99 * loop.announced_step) {
         std::cout << "fdcosim-dem: step " << n << ": the interface springs at vertex " << limit.vertex << " ("
                   << limit.stiffness << " N/m against its " << limit.mass
                   << " kg of pipe) allow a coupling step of at most 2 sqrt(m/S) = " << limit.dt
-                  << " s, below the " << announced_step << " s announced: the coupler is told" << std::endl;
-        announced_step = limit.dt;
-        link.send_timestep_update(n, t + link.dt(), announced_step);
+                  << " s, below the " << loop.announced_step << " s announced: the coupler is told" << std::endl;
+        loop.announced_step = limit.dt;
+        link.send_timestep_update(n, t + link.dt(), loop.announced_step);
       }
       t += link.dt();
-      leading_end_displacement = leading_end.displacement(p.positions.data());
-      if ((settings.stress_controlled_sides || settings.stress_controlled_front) && !walls_held &&
-          leading_end_displacement > SnapshotSchedule::kPullStartThreshold) {
-        walls_held = true;
-        if (settings.stress_controlled_sides) {
-          const std::array<double, 2> held = soil.box().hold_side_stresses();
-          std::cout << "pull started at t = " << t << " s: side walls now hold " << held[0] << " Pa (y-) and "
-                    << held[1] << " Pa (y+)" << std::endl;
-        }
-        if (settings.stress_controlled_front) {
-          std::cout << "pull started at t = " << t << " s: the front wall now holds "
-                    << soil.box().hold_front_stress() << " Pa" << std::endl;
-        }
-      }
-      if (const std::string reason = snapshot_schedule.after_step(leading_end_displacement);
-          settings.snapshots && !reason.empty()) {
-        snapshots.write(soil.simulation(), {reason, leading_end_displacement}, &soil.interface());
-        soil_stress.observe(soil.simulation(), reason, leading_end_displacement);
-      }
-      if (n % record_every == 0 || n + 1 == link.n_steps()) {
-        const Vec3 f = soil.interface().total_force();
-        // The sum of the contact normal forces on the pipe: |force_x| / normal_force_sum is
-        // the friction coefficient the interface mobilises (tan 40 deg = 0.84 at full slip).
-        double normal_sum = 0.0;
-        for (const SurfaceContact& c : soil.interface().contacts()) normal_sum += c.normal_force;
-        const std::array<double, 2> sides = soil.box().side_stresses();
-        series.record({t, f.x(), f.y(), f.z(), double(soil.interface().n_contacts()), normal_sum,
-                       soil.box().top_stress(), sides[0], sides[1], soil.box().front_stress(),
-                       double(soil.interface().n_tunnelled()),
-                       leading_end_displacement, soil.simulation().largest_overlap_seen().overlap.ratio});
-        if (energy_series) {
-          std::vector<double> row{t};
-          for (const double v : energy_row(soil.simulation())) row.push_back(v);
-          row.push_back(soil.interface().work_on_particles());
-          energy_series->record(row);
-        }
-      }
+      run.after_step(n, t, p.positions.data(), link.n_steps());
     }
     link.send_done(link.n_steps(), t);
-    report_run_cost(soil.simulation(), link.n_steps(), std::chrono::steady_clock::now() - run_start);
+    report_run_cost(soil.simulation(), link.n_steps() - first_step, std::chrono::steady_clock::now() - run_start);
     if (!start.vertex_masses.empty() && settings.interface_step_limit)
       std::cout << "fdcosim-dem: the interface springs against the pipe's masses allowed a coupling step of "
-                << shortest_interface_step << " s at the least (the last coupling step " << link.dt() << " s)"
+                << loop.shortest_interface_step << " s at the least (the last coupling step " << link.dt() << " s)"
                 << std::endl;
-    series.close();
-    if (energy_series) energy_series->close();
-    if (settings.snapshots) {
-      snapshots.write(soil.simulation(), {"end", leading_end_displacement}, &soil.interface());
-      soil_stress.observe(soil.simulation(), "end", leading_end_displacement);
-      soil_stress.write(results / "dem_summary.json", results / "dem_interface.h5");
-    }
-    save_state(soil.simulation(), results / "dem_state.h5");
+    run.finish();
     return 0;
   } catch (const protocol::PeerStopped& stopped) {
     save_state(soil.simulation(), out / "dem_state.h5");  // keep what was computed

@@ -1,0 +1,354 @@
+// The DEM's part of a coupled pull-out checkpoint (pullout_checkpoint.hpp),
+// without a coupler: a small coupled soil under a servo top wall, with side
+// and front walls that hold their stress once the pull starts and a front
+// wall with an opening, is driven by a prescribed pipe motion (held, then
+// pulled along x) through the loop's own bookkeeping (PulloutSoilRun: the
+// series, the snapshots, the soil stress summary).
+//
+// Behaviour checked: a run resumed from the part written at the start of
+// step N, into the output folder the interrupted run left (its rows and
+// snapshots past N included), returns the same vertex forces at every step
+// to 2N and ends with the same soil and the same output files as the run
+// left alone (which wrote its part at N too), both before and after the pull
+// starts (the walls' servo modes change there). Tolerance: none, bit for
+// bit (the HDF5 files' every dataset and attribute; their bytes hold the
+// wall-clock time of writing). Both runs compute from the same arrays with the same operations in
+// the same order at the same thread count (state_io.hpp: the saving run
+// rebuilds its neighbour list at its next step and the loaded run at once,
+// from the same particle order), so any difference is something the part
+// left out, not round-off.
+//
+// Also: a part of another format version, a truncated part, a part of
+// another step and a model with another number of grains are refused,
+// naming the file and what differs.
+#include "fdcosim/dem/scenes/pullout_checkpoint.hpp"
+
+#include "fdcosim/dem/io/hdf5_file.hpp"
+#include "fdcosim/dem/scenes/box_scenes.hpp"
+#include "dem_test_scenes.hpp"
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <filesystem>
+#include <map>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace fdcosim::dem {
+namespace {
+
+const char* kCase = R"(
+[case]
+name = "checkpoint"
+participants = ["fe", "dem"]
+[dem]
+scene = "pullout"
+threads = 1
+[dem.soil]
+psd = [[0.007, 0.0], [0.009, 100.0]]
+[dem.box]
+size = [0.08, 0.07, 0.07]
+surcharge = 5.6e3
+[dem.pipe]
+radius = 0.012
+centre = [0.035, 0.035]
+n_around = 16
+n_along = 6
+[dem.pull]
+side_walls = "stress"
+front_wall = "stress"
+front_opening_radius = 0.014
+[dem.output]
+record_interval = 1e-4
+snapshots_at = [0.001, 0.004]
+)";
+
+// About 5.6 us a step: a pull of 0.5 m/s reaches 1 mm (snapshots_at) near
+// step 1360 and 4 mm near step 2430.
+constexpr std::uint64_t kSteps = 3000;     // 2N
+constexpr std::uint64_t kPullStep = 1000;  // the pipe moves from this step on
+constexpr double kPullSpeed = 0.5;         // m/s
+
+SceneSettings settings() { return read_scene_settings(casefile::CaseFile::parse(kCase, "checkpoint.toml")); }
+
+// A loose cloud of grains around the pipe at radii that do not overlap,
+// given random velocities (fixed seed) in the soil: they collide with each
+// other, the walls and the pipe from the start, so that every kind of
+// contact and history is in play.
+Packing packing(const SceneSettings& s) {
+  CloudSettings cloud;
+  cloud.box = s.box;
+  cloud.pipe = s.pipe_region();
+  cloud.porosity = 0.55;
+  cloud.radius_scale = 0.9;
+  cloud.seed = 4;
+  Packing p = make_cloud(ParticleSizeDistribution(s.psd), cloud);
+  for (double& r : p.radii) r *= cloud.radius_scale;
+  return p;
+}
+
+struct Surface {
+  std::vector<std::int64_t> triangles;
+  std::vector<double> reference;  // 3V vertex coordinates
+};
+
+Surface pipe_surface(const SceneSettings& s) {
+  const TriangleSurface cylinder = make_cylinder_surface("pipe", s.pipe_region().start, Vec3::UnitX(),
+                                                         s.pipe_region().length, s.pipe_radius, 16, 6, 0);
+  Surface surface;
+  for (const auto& t : cylinder.triangles()) surface.triangles.insert(surface.triangles.end(), t.begin(), t.end());
+  for (const Vec3& x : cylinder.positions()) surface.reference.insert(surface.reference.end(), {x.x(), x.y(), x.z()});
+  return surface;
+}
+
+// One run of the soil's side of the coupled loop (pullout_scene.cpp) in a
+// results folder, the pipe's motion prescribed.
+struct SoilRun {
+  SceneSettings s = settings();
+  CoupledSoil soil;
+  Surface surface;
+  std::unique_ptr<PulloutSoilRun> run;
+  double dt = 0.0;
+
+  SoilRun(const Packing& grains, const std::filesystem::path& results) : soil(s, grains), surface(pipe_surface(s)) {
+    std::mt19937_64 random(5);
+    std::uniform_real_distribution<double> speed(-1.0, 1.0);
+    for (Vec3& v : soil.simulation().particles().velocity) v = Vec3(speed(random), speed(random), speed(random));
+    soil.attach_interface(surface.triangles, surface.reference);
+    dt = soil.stable_timestep();
+    soil.set_timestep(dt);
+    run = std::make_unique<PulloutSoilRun>(s, soil, surface.reference, results, dt);
+  }
+
+  // Steps first..last-1; a checkpoint into `checkpoint_dir` at the start of
+  // step `checkpoint_step`. Returns each step's vertex forces.
+  std::map<std::uint64_t, std::vector<double>> steps(std::uint64_t first, std::uint64_t last, double& t,
+                                                     std::uint64_t checkpoint_step = kSteps,
+                                                     const std::filesystem::path& checkpoint_dir = {}) {
+    std::map<std::uint64_t, std::vector<double>> forces;
+    std::vector<double> x(surface.reference.size()), v(surface.reference.size(), 0.0);
+    for (std::uint64_t n = first; n < last; ++n) {
+      if (n == checkpoint_step) {
+        const auto files = write_pullout_checkpoint(checkpoint_dir, n, t, *run);
+        EXPECT_EQ(files.size(), 1u);
+      }
+      soil.set_timestep(dt);
+      soil.prepare_step();
+      const double u = n < kPullStep ? 0.0 : kPullSpeed * dt * double(n - kPullStep);
+      for (std::size_t k = 0; k < x.size(); ++k) {
+        x[k] = surface.reference[k] + (k % 3 == 0 ? u : 0.0);
+        v[k] = k % 3 == 0 && n >= kPullStep ? kPullSpeed : 0.0;
+      }
+      forces[n] = soil.step(x.data(), v.data());
+      t += dt;
+      run->after_step(n, t, x.data(), kSteps);
+    }
+    return forces;
+  }
+};
+
+// An HDF5 file's content: per object path its attributes' and (datasets)
+// its values' bytes and shape. HDF5 stamps each object with the wall-clock
+// time of its writing, so two files of the same content differ in bytes.
+class Hdf5Content {
+ public:
+  explicit Hdf5Content(const std::filesystem::path& path) {
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file < 0) throw std::runtime_error(path.string() + ": cannot open");
+    add_attributes(file, "/");
+    H5Lvisit(file, H5_INDEX_NAME, H5_ITER_INC, &Hdf5Content::visit, this);
+    H5Fclose(file);
+  }
+  std::map<std::string, std::string> objects;
+
+ private:
+  static std::string bytes_of_attribute(hid_t attribute) {
+    const hid_t type = H5Aget_type(attribute), space = H5Aget_space(attribute);
+    std::string bytes(H5Tget_size(type) * std::size_t(H5Sget_simple_extent_npoints(space)), '\0');
+    H5Aread(attribute, type, bytes.data());
+    H5Sclose(space);
+    H5Tclose(type);
+    return bytes;
+  }
+  static herr_t add_attribute(hid_t object, const char* name, const H5A_info_t*, void* data) {
+    const hid_t attribute = H5Aopen(object, name, H5P_DEFAULT);
+    static_cast<std::string*>(data)->append(std::string("@") + name + "=" + bytes_of_attribute(attribute) + ";");
+    H5Aclose(attribute);
+    return 0;
+  }
+  void add_attributes(hid_t object, const std::string& path) {
+    std::string text;
+    hsize_t index = 0;
+    H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, &index, &Hdf5Content::add_attribute, &text);
+    objects[path] += text;
+  }
+  static herr_t visit(hid_t file, const char* name, const H5L_info_t*, void* data) {
+    auto& self = *static_cast<Hdf5Content*>(data);
+    const hid_t object = H5Oopen(file, name, H5P_DEFAULT);
+    self.add_attributes(object, name);
+    if (H5Iget_type(object) == H5I_DATASET) {
+      const hid_t type = H5Dget_type(object), space = H5Dget_space(object);
+      const int rank = H5Sget_simple_extent_ndims(space);
+      std::vector<hsize_t> dims(std::size_t(std::max(rank, 0)));
+      H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+      std::string shape;
+      for (const hsize_t d : dims) shape += std::to_string(d) + "x";
+      std::string values(H5Tget_size(type) * std::size_t(H5Sget_simple_extent_npoints(space)), '\0');
+      if (!values.empty()) H5Dread(object, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+      self.objects[name] += "shape " + shape + " values " + values;
+      H5Sclose(space);
+      H5Tclose(type);
+    }
+    H5Oclose(object);
+    return 0;
+  }
+};
+
+// A folder's files: the bytes of each, the content of each HDF5 file.
+std::map<std::string, std::map<std::string, std::string>> files_of(const std::filesystem::path& folder) {
+  std::map<std::string, std::map<std::string, std::string>> files;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(folder)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string name = std::filesystem::relative(entry.path(), folder).string();
+    if (entry.path().extension() == ".h5") files[name] = Hdf5Content(entry.path()).objects;
+    else files[name] = {{"bytes", testing::read_text(entry.path())}};
+  }
+  return files;
+}
+
+void expect_resume_identical(std::uint64_t checkpoint_step) {
+  const auto root = testing::fresh_temp_dir("pullout_checkpoint_" + std::to_string(checkpoint_step));
+  const auto alone = root / "alone", resumed = root / "resumed", checkpoint = root / "checkpoint";
+  std::filesystem::create_directories(checkpoint);
+  const SceneSettings s = settings();
+  const Packing grains = packing(s);
+
+  SoilRun reference(grains, alone);
+  double t = 0.0, t_checkpoint = 0.0;
+  std::map<std::uint64_t, std::vector<double>> forces = reference.steps(0, checkpoint_step, t);
+  t_checkpoint = t;
+  const auto later = reference.steps(checkpoint_step, kSteps, t, checkpoint_step, checkpoint);
+  forces.insert(later.begin(), later.end());
+  ASSERT_GT(reference.soil.interface().n_contacts(), 0u);
+  ASSERT_EQ(reference.run->snapshots().n_frames(), 4u) << "first step, pull start, 1 mm, 4 mm";
+  ASSERT_TRUE(reference.run->loop().walls_held);
+  // The interrupted run's folder: everything it wrote past the checkpoint
+  // (rows, snapshots, even the files of its end) is there when it resumes.
+  std::filesystem::copy(alone, resumed, std::filesystem::copy_options::recursive);
+  reference.run->finish();
+
+  SoilRun again(grains, resumed);
+  read_pullout_checkpoint(checkpoint / kPulloutCheckpointFile, checkpoint_step, t_checkpoint, *again.run);
+  double t_again = t_checkpoint;
+  const auto resumed_forces = again.steps(checkpoint_step, kSteps, t_again);
+  for (const auto& [n, f] : resumed_forces) ASSERT_EQ(f, forces.at(n)) << "vertex forces of step " << n;
+  EXPECT_EQ(t_again, t);
+  again.run->finish();
+
+  const ParticleStore& p = reference.soil.simulation().particles();
+  const ParticleStore& q = again.soil.simulation().particles();
+  ASSERT_EQ(p.size(), q.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    ASSERT_EQ(p.id[i], q.id[i]) << "slot " << i;
+    ASSERT_EQ(p.position[i], q.position[i]) << "grain " << p.id[i];
+    ASSERT_EQ(p.velocity[i], q.velocity[i]) << "grain " << p.id[i];
+    ASSERT_EQ(p.angular_velocity[i], q.angular_velocity[i]) << "grain " << p.id[i];
+  }
+  EXPECT_EQ(reference.soil.simulation().energy().balance_error(), again.soil.simulation().energy().balance_error());
+  EXPECT_EQ(reference.soil.box().wall(3).point(), again.soil.box().wall(3).point());
+  EXPECT_EQ(reference.soil.box().wall(2).point(), again.soil.box().wall(2).point());
+
+  const auto expected = files_of(alone), found = files_of(resumed);
+  std::vector<std::string> expected_names, found_names;
+  for (const auto& [name, bytes] : expected) expected_names.push_back(name);
+  for (const auto& [name, bytes] : found) found_names.push_back(name);
+  ASSERT_EQ(found_names, expected_names);
+  for (const auto& [name, content] : expected) {
+    ASSERT_FALSE(content.empty()) << name;
+    for (const auto& [object, bytes] : content)
+      EXPECT_TRUE(found.at(name).count(object) && found.at(name).at(object) == bytes) << name << ": " << object << " differs";
+    EXPECT_EQ(found.at(name).size(), content.size()) << name;
+  }
+  std::filesystem::remove_all(root);
+}
+
+TEST(PulloutCheckpoint, AResumedRunEndsAsTheRunLeftAloneBeforeThePullStarts) { expect_resume_identical(700); }
+
+// Past the pull start and the 1 mm snapshot, before the 4 mm one.
+TEST(PulloutCheckpoint, AResumedRunEndsAsTheRunLeftAloneAfterThePullStarted) { expect_resume_identical(1800); }
+
+// A part of the run at step 40, written into `folder`.
+std::filesystem::path part_of_step_40(const std::filesystem::path& folder, const Packing& grains, double& t) {
+  SoilRun run(grains, folder / "results");
+  std::filesystem::create_directories(folder / "checkpoint");
+  t = 0.0;
+  run.steps(0, 41, t, 40, folder / "checkpoint");
+  t = 0.0;
+  for (int n = 0; n < 40; ++n) t += run.dt;
+  return folder / "checkpoint" / kPulloutCheckpointFile;
+}
+
+std::string message_of_resume(const std::filesystem::path& part, const Packing& grains,
+                              const std::filesystem::path& results, std::uint64_t step, double t) {
+  SoilRun run(grains, results);
+  try {
+    read_pullout_checkpoint(part, step, t, *run.run);
+  } catch (const std::runtime_error& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(PulloutCheckpoint, APartOfAnotherFormatIsRefusedNamingIt) {
+  const auto root = testing::fresh_temp_dir("pullout_checkpoint_format");
+  const Packing grains = packing(settings());
+  double t = 0.0;
+  const auto part = part_of_step_40(root, grains, t);
+  ASSERT_EQ(message_of_resume(part, grains, root / "results", 40, t), "");  // as written, it resumes
+  {
+    Hdf5File file(part, Hdf5File::Mode::append);
+    file.set_attribute("/checkpoint", "format", std::int64_t(kPulloutCheckpointFormat + 1));
+  }
+  const std::string message = message_of_resume(part, grains, root / "results", 40, t);
+  EXPECT_NE(message.find(part.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("/checkpoint@format is " + std::to_string(kPulloutCheckpointFormat + 1)), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("reads " + std::to_string(kPulloutCheckpointFormat)), std::string::npos) << message;
+  std::filesystem::remove_all(root);
+}
+
+TEST(PulloutCheckpoint, ATruncatedPartIsRefused) {
+  const auto root = testing::fresh_temp_dir("pullout_checkpoint_truncated");
+  const Packing grains = packing(settings());
+  double t = 0.0;
+  const auto part = part_of_step_40(root, grains, t);
+  std::filesystem::resize_file(part, std::filesystem::file_size(part) / 2);
+  const std::string message = message_of_resume(part, grains, root / "results", 40, t);
+  EXPECT_NE(message.find(part.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("cannot be read"), std::string::npos) << message;
+  std::filesystem::remove_all(root);
+}
+
+TEST(PulloutCheckpoint, APartOfAnotherStepOrModelIsRefused) {
+  const auto root = testing::fresh_temp_dir("pullout_checkpoint_model");
+  Packing grains = packing(settings());
+  double t = 0.0;
+  const auto part = part_of_step_40(root, grains, t);
+  const std::string step = message_of_resume(part, grains, root / "results", 41, t);
+  EXPECT_NE(step.find("/checkpoint@step is 40, the resume is at step 41"), std::string::npos) << step;
+  const std::size_t n = grains.size();
+  grains.positions.pop_back();
+  grains.radii.pop_back();
+  const std::string model = message_of_resume(part, grains, root / "results", 40, t);
+  EXPECT_NE(model.find("holds " + std::to_string(n) + " grains, the model built from the case's packing " +
+                       std::to_string(n - 1)),
+            std::string::npos)
+      << model;
+  std::filesystem::remove_all(root);
+}
+
+}  // namespace
+}  // namespace fdcosim::dem
