@@ -20,7 +20,8 @@
 //
 // Also: a part of another format version, a truncated part, a part of
 // another step and a model with another number of grains are refused,
-// naming the file and what differs.
+// naming the file and what differs; a part that cannot be written names
+// itself and the reason.
 #include "fdcosim/dem/scenes/pullout_checkpoint.hpp"
 
 #include "fdcosim/dem/io/hdf5_file.hpp"
@@ -300,6 +301,28 @@ std::string message_of_resume(const std::filesystem::path& part, const Packing& 
     return error.what();
   }
   return "";
+}
+
+// A part that cannot be written (here: its folder is gone; a full disk
+// shows the same way) stops the run with the file and the reason, and
+// leaves no partial file behind.
+TEST(PulloutCheckpoint, AFailedWriteNamesThePartAndTheReason) {
+  const auto root = testing::fresh_temp_dir("pullout_checkpoint_write");
+  SoilRun run(packing(settings()), root / "results");
+  double t = 0.0;
+  run.steps(0, 5, t);
+  const auto missing = root / "no_such_folder";
+  try {
+    write_pullout_checkpoint(missing, 5, t, *run.run);
+    FAIL() << "a part was written into a missing folder";
+  } catch (const std::runtime_error& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find((missing / kPulloutCheckpointFile).string() + " of step 5 could not be written: "),
+              std::string::npos)
+        << message;
+  }
+  EXPECT_FALSE(std::filesystem::exists(missing));
+  std::filesystem::remove_all(root);
 }
 
 TEST(PulloutCheckpoint, APartOfAnotherFormatIsRefusedNamingIt) {
