@@ -18,6 +18,10 @@
 // from the same particle order), so any difference is something the part
 // left out, not round-off.
 //
+// The same through the scene's coupled loop (pullout_scene.cpp) against a
+// stand-in coupler that asks for the checkpoint and resumes from it with
+// the protocol's messages.
+//
 // Also: a part of another format version, a truncated part, a part of
 // another step and a model with another number of grains are refused,
 // naming the file and what differs; a part that cannot be written names
@@ -25,13 +29,20 @@
 #include "fdcosim/dem/scenes/pullout_checkpoint.hpp"
 
 #include "fdcosim/dem/io/hdf5_file.hpp"
+#include "fdcosim/dem/io/particle_io.hpp"
 #include "fdcosim/dem/scenes/box_scenes.hpp"
+#include "fdcosim/dem/scenes/scene.hpp"
+#include "fdcosim/protocol/messages.hpp"
 #include "dem_test_scenes.hpp"
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <zmq.hpp>
+#include <zmq_addon.hpp>
 
 #include <filesystem>
+#include <future>
+#include <iterator>
 #include <map>
 #include <random>
 #include <stdexcept>
@@ -105,6 +116,16 @@ Surface pipe_surface(const SceneSettings& s) {
   return surface;
 }
 
+// The pipe's vertices at the start of step n (3V positions and velocities):
+// held until kPullStep, then pulled along x at kPullSpeed.
+void pipe_motion(const Surface& surface, std::uint64_t n, double dt, std::vector<double>& x, std::vector<double>& v) {
+  const double u = n < kPullStep ? 0.0 : kPullSpeed * dt * double(n - kPullStep);
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    x[k] = surface.reference[k] + (k % 3 == 0 ? u : 0.0);
+    v[k] = k % 3 == 0 && n >= kPullStep ? kPullSpeed : 0.0;
+  }
+}
+
 // One run of the soil's side of the coupled loop (pullout_scene.cpp) in a
 // results folder, the pipe's motion prescribed.
 struct SoilRun {
@@ -138,11 +159,7 @@ struct SoilRun {
       }
       soil.set_timestep(dt);
       soil.prepare_step();
-      const double u = n < kPullStep ? 0.0 : kPullSpeed * dt * double(n - kPullStep);
-      for (std::size_t k = 0; k < x.size(); ++k) {
-        x[k] = surface.reference[k] + (k % 3 == 0 ? u : 0.0);
-        v[k] = k % 3 == 0 && n >= kPullStep ? kPullSpeed : 0.0;
-      }
+      pipe_motion(surface, n, dt, x, v);
       forces[n] = soil.step(x.data(), v.data());
       t += dt;
       run->after_step(n, t, x.data(), kSteps);
@@ -220,6 +237,21 @@ std::map<std::string, std::map<std::string, std::string>> files_of(const std::fi
   return files;
 }
 
+void expect_same_folders(const std::filesystem::path& expected_folder, const std::filesystem::path& found_folder) {
+  const auto expected = files_of(expected_folder), found = files_of(found_folder);
+  std::vector<std::string> expected_names, found_names;
+  for (const auto& [name, content] : expected) expected_names.push_back(name);
+  for (const auto& [name, content] : found) found_names.push_back(name);
+  ASSERT_EQ(found_names, expected_names);
+  for (const auto& [name, content] : expected) {
+    ASSERT_FALSE(content.empty()) << name;
+    for (const auto& [object, bytes] : content)
+      EXPECT_TRUE(found.at(name).count(object) && found.at(name).at(object) == bytes)
+          << name << ": " << object << " differs";
+    EXPECT_EQ(found.at(name).size(), content.size()) << name;
+  }
+}
+
 void expect_resume_identical(std::uint64_t checkpoint_step) {
   const auto root = testing::fresh_temp_dir("pullout_checkpoint_" + std::to_string(checkpoint_step));
   const auto alone = root / "alone", resumed = root / "resumed", checkpoint = root / "checkpoint";
@@ -262,17 +294,7 @@ void expect_resume_identical(std::uint64_t checkpoint_step) {
   EXPECT_EQ(reference.soil.box().wall(3).point(), again.soil.box().wall(3).point());
   EXPECT_EQ(reference.soil.box().wall(2).point(), again.soil.box().wall(2).point());
 
-  const auto expected = files_of(alone), found = files_of(resumed);
-  std::vector<std::string> expected_names, found_names;
-  for (const auto& [name, bytes] : expected) expected_names.push_back(name);
-  for (const auto& [name, bytes] : found) found_names.push_back(name);
-  ASSERT_EQ(found_names, expected_names);
-  for (const auto& [name, content] : expected) {
-    ASSERT_FALSE(content.empty()) << name;
-    for (const auto& [object, bytes] : content)
-      EXPECT_TRUE(found.at(name).count(object) && found.at(name).at(object) == bytes) << name << ": " << object << " differs";
-    EXPECT_EQ(found.at(name).size(), content.size()) << name;
-  }
+  expect_same_folders(alone, resumed);
   std::filesystem::remove_all(root);
 }
 
@@ -370,6 +392,147 @@ TEST(PulloutCheckpoint, APartOfAnotherStepOrModelIsRefused) {
                        std::to_string(n - 1)),
             std::string::npos)
       << model;
+  std::filesystem::remove_all(root);
+}
+
+// ---- the scene's coupled loop against a stand-in coupler --------------------
+
+// The coupler's side of the protocol for one DEM peer: a ROUTER that sends
+// START, the pipe's positions step by step and a checkpoint request, and
+// collects the forces and the checkpoint's part.
+class StandInCoupler {
+ public:
+  explicit StandInCoupler(const std::string& endpoint) : socket_(context_, zmq::socket_type::router) {
+    socket_.set(zmq::sockopt::rcvtimeo, 60000);
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.bind(endpoint);
+  }
+  protocol::InMessage receive() {
+    std::vector<zmq::message_t> parts;
+    if (!zmq::recv_multipart(socket_, std::back_inserter(parts)))
+      throw std::runtime_error("stand-in coupler: no message from the DEM for 60 s");
+    peer_ = parts.front().to_string();
+    parts.erase(parts.begin());
+    return protocol::decode_message(std::move(parts));
+  }
+  void send(const protocol::OutMessage& message) { protocol::send_message(socket_, message, &peer_); }
+
+ private:
+  zmq::context_t context_;
+  zmq::socket_t socket_;
+  std::string peer_;
+};
+
+struct CoupledRun {
+  std::map<std::uint64_t, std::vector<double>> forces;
+  std::vector<std::string> part_files;  // the DEM's checkpoint_written, in order
+  double checkpoint_time = 0.0;
+};
+
+struct Resume {
+  std::uint64_t step = 0;
+  double time = 0.0;
+  std::string file;  // empty: a fresh run
+};
+
+// The pull-out scene in a thread of the test, coupled to the stand-in for
+// `n_steps` steps (from resume.step), a checkpoint asked for at the start of
+// `checkpoint_step` (0: none) into `checkpoint_dir`.
+CoupledRun run_scene(const std::string& case_text, const std::filesystem::path& results, std::uint64_t n_steps,
+                     std::uint64_t checkpoint_step, const std::filesystem::path& checkpoint_dir,
+                     const Resume& resume = {}) {
+  static int runs = 0;
+  const std::string endpoint = "ipc://" + (std::filesystem::temp_directory_path() /
+                                           ("fdcosim_dem_checkpoint_" + std::to_string(::getpid()) + "_" +
+                                            std::to_string(++runs)))
+                                              .string();
+  StandInCoupler coupler(endpoint);
+  const casefile::CaseFile file = casefile::CaseFile::parse(case_text, "coupled.toml");
+  std::future<int> dem = std::async(std::launch::async, [&] {
+    return scene_of(file).run_coupled(file, CoupledRunInputs{endpoint, {}}, results / "unused");
+  });
+  CoupledRun outcome;
+  try {
+    const protocol::Hello hello = protocol::parse_hello(coupler.receive());
+    const Surface surface = pipe_surface(read_scene_settings(file));
+    protocol::StartInfo start;
+    start.dt = hello.stable_dt;
+    start.n_steps = n_steps;
+    start.end_time = double(n_steps) * start.dt;
+    start.timeout = 30.0;
+    start.n_vertices = surface.reference.size() / 3;
+    start.output_dir = results.string();
+    start.triangles = surface.triangles;
+    start.vertex_coordinates = surface.reference;
+    start.resume_step = resume.step;
+    start.resume_time = resume.time;
+    start.resume_file = resume.file;
+    coupler.send(protocol::make_start(start));
+    double t = resume.time;
+    std::vector<double> x(surface.reference.size()), v(surface.reference.size());
+    for (std::uint64_t n = resume.step; n < n_steps; ++n) {
+      if (n + protocol::checkpoint_lead == checkpoint_step)
+        coupler.send(protocol::make_checkpoint_request({checkpoint_step, checkpoint_dir.string()}, t));
+      pipe_motion(surface, n, start.dt, x, v);
+      coupler.send(protocol::make_positions(protocol::Role::coupler, n, t, protocol::OutFrame::float64_copy(x),
+                                            protocol::OutFrame::float64_copy(v)));
+      while (true) {
+        const protocol::InMessage message = coupler.receive();
+        if (message.header.type == protocol::MessageType::checkpoint_written) {
+          for (const auto& f : protocol::parse_checkpoint_written(message).files) outcome.part_files.push_back(f.name);
+          outcome.checkpoint_time = message.header.time;
+          continue;
+        }
+        if (message.header.type == protocol::MessageType::error)
+          throw std::runtime_error("the DEM failed: " + protocol::parse_text(message));
+        if (message.header.type != protocol::MessageType::forces)
+          throw std::runtime_error("unexpected " + protocol::to_string(message.header.type) + " from the DEM");
+        const auto forces = protocol::parse_forces(message);
+        outcome.forces[n].assign(forces.data(), forces.data() + forces.size());
+        break;
+      }
+      t += start.dt;
+    }
+    EXPECT_EQ(coupler.receive().header.type, protocol::MessageType::done);
+  } catch (...) {
+    dem.wait();
+    throw;
+  }
+  EXPECT_EQ(dem.get(), 0);
+  return outcome;
+}
+
+TEST(PulloutCheckpoint, TheCoupledLoopWritesItsPartWhenAskedAndResumesFromIt) {
+  const auto root = testing::fresh_temp_dir("pullout_checkpoint_loop");
+  const auto alone = root / "alone", resumed = root / "resumed", checkpoint = root / "checkpoint";
+  std::filesystem::create_directories(checkpoint);
+  // The grains a little closer than in the library test (they start at
+  // rest here): 0.93 of their radii, overlapping by up to 0.07 of the
+  // larger one's radius, so that the first steps push them apart.
+  const SceneSettings s = settings();
+  Packing grains = packing(s);
+  for (double& r : grains.radii) r *= 0.93 / 0.9;
+  write_packing_csv(grains, root / "packing.csv");
+  std::string case_text = kCase;
+  case_text.replace(case_text.find("[dem.pull]\n"), 11, "[dem.pull]\noverlap_limit = 0.3\n");
+  case_text += "[dem.packing]\nfile = \"" + (root / "packing.csv").string() + "\"\n";
+  constexpr std::uint64_t kCheckpointStep = 1200;
+
+  const CoupledRun reference = run_scene(case_text, alone, kSteps, kCheckpointStep, checkpoint);
+  ASSERT_EQ(reference.part_files, std::vector<std::string>{kPulloutCheckpointFile});
+  ASSERT_TRUE(std::filesystem::exists(checkpoint / kPulloutCheckpointFile));
+  double nonzero = 0.0;
+  for (const auto& [n, f] : reference.forces)
+    for (const double value : f) nonzero += std::abs(value);
+  ASSERT_GT(nonzero, 0.0) << "the grains never touched the pipe";
+  std::filesystem::copy(alone, resumed, std::filesystem::copy_options::recursive);
+
+  const CoupledRun again = run_scene(case_text, resumed, kSteps, 0, {},
+                                     {kCheckpointStep, reference.checkpoint_time,
+                                      (checkpoint / kPulloutCheckpointFile).string()});
+  ASSERT_EQ(again.forces.size(), kSteps - kCheckpointStep);
+  for (const auto& [n, f] : again.forces) ASSERT_EQ(f, reference.forces.at(n)) << "vertex forces of step " << n;
+  expect_same_folders(alone, resumed);
   std::filesystem::remove_all(root);
 }
 
