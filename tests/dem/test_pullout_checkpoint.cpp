@@ -441,11 +441,8 @@ struct Resume {
 CoupledRun run_scene(const std::string& case_text, const std::filesystem::path& results, std::uint64_t n_steps,
                      std::uint64_t checkpoint_step, const std::filesystem::path& checkpoint_dir,
                      const Resume& resume = {}) {
-  static int runs = 0;
-  const std::string endpoint = "ipc://" + (std::filesystem::temp_directory_path() /
-                                           ("fdcosim_dem_checkpoint_" + std::to_string(::getpid()) + "_" +
-                                            std::to_string(++runs)))
-                                              .string();
+  // The ipc socket's file beside the results folder (the test's folder is removed at its end).
+  const std::string endpoint = "ipc://" + results.string() + ".ipc";
   StandInCoupler coupler(endpoint);
   const casefile::CaseFile file = casefile::CaseFile::parse(case_text, "coupled.toml");
   std::future<int> dem = std::async(std::launch::async, [&] {
