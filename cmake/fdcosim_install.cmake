@@ -16,6 +16,7 @@ set(fdcosim_exported_libraries
   fdcosim_common common
   fdcosim_case case
   fdcosim_protocol protocol
+  fdcosim_link_security link_security
   fdcosim_participant participant
   fdcosim_dem dem
   fdcosim_fe_mesh fe_mesh

@@ -3,6 +3,7 @@
 
 add_library(fdcosim_coupler
   src/settings.cpp
+  src/curve_guard.cpp
   src/interface_map.cpp
   src/timeline.cpp
   src/trace.cpp
@@ -11,7 +12,7 @@ add_library(fdcosim_coupler
   src/coupler_checkpoint.cpp
   src/replay.cpp)
 target_include_directories(fdcosim_coupler PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fdcosim_coupler PUBLIC fdcosim_protocol fdcosim_case PRIVATE fdcosim_common nlohmann_json::nlohmann_json)
+target_link_libraries(fdcosim_coupler PUBLIC fdcosim_protocol fdcosim_case fdcosim_link_security PRIVATE fdcosim_common nlohmann_json::nlohmann_json)
 target_sources(fdcosim_coupler PRIVATE src/endpoints.cpp)
 fdcosim_build_options(fdcosim_coupler)
 

@@ -29,11 +29,18 @@ target_compile_definitions(fdcosim_protocol PUBLIC FDCOSIM_VERSION="${PROJECT_VE
 set_target_properties(fdcosim_protocol PROPERTIES POSITION_INDEPENDENT_CODE ON)
 fdcosim_build_options(fdcosim_protocol)
 
+# CurveZMQ keys of the coupling link: [coupling.security] and the key files.
+add_library(fdcosim_link_security src/link_security.cpp)
+add_library(fdcosim::link_security ALIAS fdcosim_link_security)
+target_link_libraries(fdcosim_link_security PUBLIC fdcosim_protocol fdcosim_case)
+set_target_properties(fdcosim_link_security PROPERTIES POSITION_INDEPENDENT_CODE ON)
+fdcosim_build_options(fdcosim_link_security)
+
 # What a solver links to take part in a coupled run (see participant_link.hpp).
 set(FDCOSIM_PARTICIPANT_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/participant_link.cpp
   CACHE INTERNAL "participant link sources")
 add_library(fdcosim_participant ${FDCOSIM_PARTICIPANT_SOURCES})
 add_library(fdcosim::participant ALIAS fdcosim_participant)
-target_link_libraries(fdcosim_participant PUBLIC fdcosim_protocol PRIVATE fdcosim_common)  # checkpoint parts' CRC
+target_link_libraries(fdcosim_participant PUBLIC fdcosim_protocol fdcosim_link_security PRIVATE fdcosim_common)  # checkpoint parts' CRC
 set_target_properties(fdcosim_participant PROPERTIES POSITION_INDEPENDENT_CODE ON)
 fdcosim_build_options(fdcosim_participant)

@@ -20,11 +20,12 @@ extern "C" void on_signal(int) { interrupted = true; }
 const char* usage =
     "usage: fdcosim-coupler --case CASE [--endpoint EP] [--out DIR] [--resume CHECKPOINT]\n"
     "       fdcosim-coupler --check CASE\n"
+    "       fdcosim-coupler --keygen DIR\n"
     "       fdcosim-coupler --replay TRACE.h5 --role fe|dem [--endpoint EP] [--timeout S] [--tolerance X]\n"
     "\n"
     "Couples fdcosim-fe and fdcosim-dem: binds one ZeroMQ ROUTER endpoint (default\n"
-    "ipc in the output folder, or [coupling] endpoint, e.g. tcp://0.0.0.0:5555 for\n"
-    "solvers on other hosts), waits for both, picks the coupling step and relays\n"
+    "ipc in the output folder, or [coupling] endpoint, e.g. tcp://10.0.0.5:5555, the\n"
+    "coupler host's own address, for solvers on other hosts), waits for both, picks the coupling step and relays\n"
     "interface positions and forces step by step. Prints \"@listening ENDPOINT\" once\n"
     "bound and \"@progress ...\" lines on stdout; errors go to stderr, exit status 1.\n"
     "\n"
@@ -34,12 +35,15 @@ const char* usage =
     "  --resume FOLDER   continue from this complete checkpoint folder (DIR/checkpoints/step-N;\n"
     "                    `fdcosim run CASE --resume` finds and checks it)\n"
     "  --check CASE      validate [case], [coupling], [output] and exit\n"
+    "  --keygen DIR      make CurveZMQ keys for the coupler, the fe and the dem in DIR\n"
+    "                    (NAME.public, NAME.secret, authorized/) and print the\n"
+    "                    [coupling.security] lines that use them\n"
     "  --replay TRACE    replay a recorded trace.h5 to one live solver (--role)\n"
     "  --tolerance X     with --replay: exit 1 if the solver differs by more than X\n"
     "  --help, --version\n";
 
 struct Arguments {
-  std::string case_path, endpoint, out, check, replay, role, tolerance, resume;
+  std::string case_path, endpoint, out, check, replay, role, tolerance, resume, keygen;
   double timeout = 10.0;
 };
 
@@ -67,6 +71,8 @@ Arguments parse(int argc, char** argv) {
       a.resume = value(i);
     } else if (arg == "--check") {
       a.check = value(i);
+    } else if (arg == "--keygen") {
+      a.keygen = value(i);
     } else if (arg == "--replay") {
       a.replay = value(i);
     } else if (arg == "--role") {
@@ -108,6 +114,7 @@ int couple(const Arguments& a) {
   const coupler::CaseSettings case_settings = coupler::read_case_settings(root);
   coupler::CouplerConfig config;
   config.coupling = coupler::read_coupling_settings(root, true);
+  config.coupling.security = protocol::read_security_settings(file);
   config.participants = case_settings.participants;
   const std::filesystem::path out = a.out.empty() ? case_settings.output_dir : std::filesystem::path(a.out);
   std::filesystem::create_directories(out);
@@ -135,6 +142,7 @@ int check(const std::string& path) {
   const auto case_settings = coupler::read_case_settings(root);
   const bool coupled = case_settings.has(protocol::Role::fe) && case_settings.has(protocol::Role::dem);
   coupler::read_coupling_settings(root, coupled);
+  protocol::read_security_settings(file);
   coupler::read_checkpoint_settings(root);
   std::cout << file.file().string() << ": [case], [coupling], [checkpoint], [output] are valid" << std::endl;
   return 0;
@@ -148,6 +156,10 @@ int main(int argc, char** argv) {
   try {
     const Arguments a = parse(argc, argv);
     if (!a.check.empty()) return check(a.check);
+    if (!a.keygen.empty()) {
+      std::cout << fdcosim::protocol::make_key_set(a.keygen);
+      return 0;
+    }
     if (!a.replay.empty()) return replay(a);
     if (a.case_path.empty()) throw std::runtime_error("nothing to do: give --case CASE, --check CASE or --replay TRACE");
     return couple(a);

@@ -64,6 +64,7 @@ int check_resolved_case(const ResolvedCase& resolved, const std::filesystem::pat
     const coupler::CaseSettings case_settings = coupler::read_case_settings(root);
     const bool coupled = case_settings.has(Role::fe) && case_settings.has(Role::dem);
     coupler::read_coupling_settings(root, coupled);
+    protocol::read_security_settings(file);
     return case_settings;
   });
   const std::vector<StagePlan> stages = read_naming_overrides(overrides, [&] {

@@ -15,6 +15,7 @@
 
 #include "fdcosim/common/durable_file.hpp"
 #include "fdcosim/coupler/checkpoint_store.hpp"
+#include "fdcosim/coupler/curve_guard.hpp"
 #include "fdcosim/coupler/coupler_checkpoint.hpp"
 #include "fdcosim/coupler/endpoints.hpp"
 #include "fdcosim/coupler/interface_map.hpp"
@@ -718,6 +719,9 @@ struct Coupler::Run {
       std::string message = "participant(s) " + missing + " did not connect within " +
                             format_time(config.coupling.startup_timeout) + " s";
       if (!refusals.empty()) message += " (refused " + std::to_string(refusals.size()) + ": " + refusals.back() + ")";
+      if (coupler.guard_ && coupler.guard_->refused() > 0)
+        message += " (refused " + std::to_string(coupler.guard_->refused()) + " connection(s) at authentication, last " +
+                   coupler.guard_->last_refusal() + ")";
       fail(message);
     }
     for (auto& [role, peer] : peers) {
@@ -779,13 +783,23 @@ struct Coupler::Run {
     last_ping = Clock::now();
     while (!all_done()) {
       if (config.interrupted && config.interrupted->load()) fail("interrupted by a signal");
-      zmq::pollitem_t item{coupler.socket_.handle(), 0, ZMQ_POLLIN, 0};
+      // The run's socket, and with CURVE the authentication requests and
+      // the refused handshakes (curve_guard.hpp).
+      zmq::pollitem_t items[3] = {{coupler.socket_.handle(), 0, ZMQ_POLLIN, 0}};
+      if (coupler.guard_) {
+        items[1] = coupler.guard_->zap_item();
+        items[2] = coupler.guard_->monitor_item();
+      }
+      zmq::pollitem_t& item = items[0];
       try {
-        zmq::poll(&item, 1, std::chrono::milliseconds(static_cast<long>(heartbeat() * 1000.0 / 2.0) + 1));
+        zmq::poll(items, coupler.guard_ ? 3 : 1,
+                  std::chrono::milliseconds(static_cast<long>(heartbeat() * 1000.0 / 2.0) + 1));
       } catch (const zmq::error_t& error) {
         if (error.num() != EINTR) throw;
         continue;  // a signal: the interrupted flag is looked at above
       }
+      if (coupler.guard_ && (items[1].revents & ZMQ_POLLIN)) coupler.guard_->serve(log);
+      if (coupler.guard_ && (items[2].revents & ZMQ_POLLIN)) coupler.guard_->read_monitor(log);
       // Drain what has arrived before looking at the clock again.
       for (int i = 0; i < 64 && (item.revents & ZMQ_POLLIN); ++i) {
         std::vector<zmq::message_t> parts;
@@ -818,6 +832,12 @@ Coupler::Coupler(zmq::context_t& context, CouplerConfig config)
   socket_.set(zmq::sockopt::linger, 1000);  // let the stop messages out after a failure
   socket_.set(zmq::sockopt::heartbeat_ivl, 500);
   socket_.set(zmq::sockopt::heartbeat_timeout, 3000);
+  try {
+    if (const auto keys = protocol::load_server_keys(config_.coupling.security))
+      guard_ = std::make_unique<CurveGuard>(context_, socket_, *keys);
+  } catch (const std::runtime_error& error) {
+    throw CouplerFailure(error.what());
+  }
 }
 
 Coupler::~Coupler() {

@@ -50,7 +50,8 @@ bool starts_with(const std::string& text, const char* prefix) { return text.rfin
 bool key_may_change_on_resume(const std::string& key) {
   return starts_with(key, "checkpoint.") || starts_with(key, "report.") || starts_with(key, "output.") ||
          key == "case.description" || key == "case.base_dir" || key == "coupling.timeout" ||
-         key == "coupling.startup_timeout" || key == "coupling.endpoint";
+         key == "coupling.startup_timeout" || key == "coupling.endpoint" ||
+         starts_with(key, "coupling.security.");  // how the link is secured, not what it computes
 }
 
 std::vector<std::string> differing_case_keys(const std::filesystem::path& checkpoint_case,

@@ -73,8 +73,9 @@ CouplingSettings read_coupling_settings(const casefile::Section& root, bool coup
   }
   const casefile::Section& coupling = *maybe_coupling;
   settings.endpoint = coupling.text("endpoint", "", {},
-                                    "ZeroMQ endpoint the coupler binds: empty for ipc in the output folder, "
-                                    "tcp://0.0.0.0:5555 to let solvers on other hosts connect");
+                                    "ZeroMQ endpoint the coupler binds, exactly: empty for ipc in the output folder, "
+                                    "tcp://ADDRESS:5555 (the coupler host's own address) to let solvers on other "
+                                    "hosts connect; tcp://0.0.0.0:5555 listens on every interface");
   if (!settings.endpoint.empty() && settings.endpoint.rfind("ipc://", 0) != 0 &&
       settings.endpoint.rfind("tcp://", 0) != 0 && settings.endpoint.rfind("inproc://", 0) != 0)
     coupling.fail("endpoint", "expected an endpoint starting with ipc://, tcp:// or inproc://");
@@ -119,6 +120,7 @@ CouplingSettings read_coupling_settings(const casefile::Section& root, bool coup
   settings.startup_timeout = coupling.number("startup_timeout", settings.startup_timeout, casefile::positive(),
                                              "seconds to wait for every participant to connect");
   settings.trace = coupling.boolean("trace", false, "record every exchanged array to trace.h5 in the output folder");
+  coupling.skip({"security"});  // read_security_settings, which resolves its paths against the case's folder
   coupling.finish();
   return settings;
 }

@@ -60,6 +60,7 @@ class Supervisor {
     if (plan_.stage_solver) settings.participants = {*plan_.stage_solver};
     const bool coupled = settings.has(Role::fe) && settings.has(Role::dem);
     const coupler::CouplingSettings coupling = coupler::read_coupling_settings(root, coupled);
+    protocol::read_security_settings(file);  // validated here; each process loads its own keys
     coupler::validate_top_level(root);
     if (settings.participants.empty()) throw std::runtime_error(file.file().string() + ": case.participants is empty");
     out_ = plan_.out ? *plan_.out : options_.out ? *options_.out : settings.output_dir;

@@ -52,10 +52,11 @@ int run_coupled(const std::filesystem::path& case_path, const std::string& endpo
     timestep->refuse_unless("safety", false,
                             "a coupled run, whose coupler sets the FE's step from its stable-step bound and "
                             "[coupling] safety (and fe_subcycling)");
+  const protocol::LinkOptions link_options = protocol::link_options_of_case(file, protocol::Role::fe);  // keys first
   PipeSimulation simulation(read_fe_settings(file.root().section("fe")));
   simulation.set_step_owned_by_coupler(true);
   const PipeModel& model = simulation.model();
-  protocol::ParticipantLink link(protocol::Role::fe, endpoint, "fdcosim-fe", FDCOSIM_VERSION);
+  protocol::ParticipantLink link(protocol::Role::fe, endpoint, "fdcosim-fe", FDCOSIM_VERSION, link_options);
   const protocol::InterfaceMesh mesh = interface_mesh(model);
   const protocol::StartInfo start = link.hello(simulation.last_stable_step(), &mesh);
   const std::filesystem::path directory = output_dir.empty() ? std::filesystem::path(start.output_dir) : output_dir;

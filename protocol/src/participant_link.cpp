@@ -1,5 +1,8 @@
 #include "fdcosim/protocol/participant_link.hpp"
 
+#include <cstdio>
+#include <cstring>
+
 #include <zmq_addon.hpp>
 
 #include "fdcosim/common/durable_file.hpp"
@@ -14,7 +17,19 @@ std::string describe_wait(MessageType expected, std::uint64_t step, double time)
   return to_string(expected) + " of step " + std::to_string(step) + " (t = " + std::to_string(time) + " s)";
 }
 
+/// A monitor endpoint of its own for each link (several links share a
+/// context in the tests).
+std::string monitor_endpoint(const void* link) {
+  return "inproc://fdcosim-link-monitor-" + std::to_string(reinterpret_cast<std::uintptr_t>(link));
+}
+
 }  // namespace
+
+LinkOptions link_options_of_case(const casefile::CaseFile& file, Role role) {
+  LinkOptions options;
+  options.curve = load_client_keys(read_security_settings(file), role);
+  return options;
+}
 
 ParticipantLink::ParticipantLink(Role role, const std::string& endpoint, std::string solver_name,
                                  std::string solver_version, LinkOptions options, zmq::context_t* context)
@@ -24,6 +39,8 @@ ParticipantLink::ParticipantLink(Role role, const std::string& endpoint, std::st
       options_(options),
       own_context_(context ? nullptr : std::make_unique<zmq::context_t>(1)),
       socket_(context ? *context : *own_context_, zmq::socket_type::dealer),
+      monitor_(context ? *context : *own_context_, zmq::socket_type::pair),
+      endpoint_(endpoint),
       silence_timeout_(options.handshake_timeout) {
   if (role == Role::coupler) throw std::invalid_argument("ParticipantLink is for the FE or DEM solver, not the coupler");
   // Let the last message (done, error) reach the coupler after we close.
@@ -32,6 +49,16 @@ ParticipantLink::ParticipantLink(Role role, const std::string& endpoint, std::st
   // even while this solver computes (libzmq's I/O thread answers them).
   socket_.set(zmq::sockopt::heartbeat_ivl, 500);
   socket_.set(zmq::sockopt::heartbeat_timeout, 3000);
+  if (options.curve) {
+    socket_.set(zmq::sockopt::curve_serverkey, options.curve->coupler_public_key);
+    socket_.set(zmq::sockopt::curve_publickey, options.curve->public_key);
+    socket_.set(zmq::sockopt::curve_secretkey, options.curve->secret_key);
+  }
+  const std::string monitor = monitor_endpoint(this);
+  if (zmq_socket_monitor(socket_.handle(), monitor.c_str(),
+                         ZMQ_EVENT_HANDSHAKE_FAILED_AUTH | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) != 0)
+    throw zmq::error_t();
+  monitor_.connect(monitor);
   socket_.connect(endpoint);
 }
 
@@ -48,6 +75,7 @@ StartInfo ParticipantLink::hello(double stable_dt, const InterfaceMesh* interfac
   if (interface_mesh) hello.interface = *interface_mesh;
   send(make_hello(hello));
   InMessage message = receive_expected(MessageType::start, 0, 0.0, nullptr);
+  zmq_socket_monitor(socket_.handle(), nullptr, 0);  // joined: later reconnections are the heartbeat's business
   start_ = parse_start(message);
   silence_timeout_ = start_.timeout;
   last_step_ = start_.resume_step;
@@ -139,25 +167,62 @@ void ParticipantLink::send_error(const std::string& text) noexcept {
   }
 }
 
+void ParticipantLink::check_handshake_events() {
+  std::vector<zmq::message_t> parts;
+  while (zmq::recv_multipart(monitor_, std::back_inserter(parts), zmq::recv_flags::dontwait)) {
+    if (parts.empty() || parts[0].size() < 6) continue;
+    std::uint16_t event = 0;
+    std::uint32_t value = 0;
+    std::memcpy(&event, parts[0].data(), sizeof event);
+    std::memcpy(&value, static_cast<const char*>(parts[0].data()) + 2, sizeof value);
+    const std::string who = to_string(role_) + ": the coupler at " + endpoint_;
+    if (event == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH)
+      throw CouplingError(who + " refused this solver's CURVE key (ZAP status " + std::to_string(value) +
+                          "): its [coupling.security] " + to_string(role_) +
+                          "_public_key is not among the coupler's authorized_keys");
+    if (event == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) {
+      if (value == ZMQ_PROTOCOL_ERROR_ZMTP_MECHANISM_MISMATCH)
+        throw CouplingError(who + (options_.curve ? " does not use CURVE, and this solver's case has "
+                                                    "[coupling.security] curve = true"
+                                                  : " requires CURVE authentication: set [coupling.security] curve = "
+                                                    "true and this solver's keys in the case"));
+      throw CouplingError(who + " broke off the secure handshake (ZMTP protocol error 0x" + [&] {
+        char hex[16];
+        std::snprintf(hex, sizeof hex, "%x", value);
+        return std::string(hex);
+      }() + "): is [coupling.security] coupler_public_key that coupler's public key?");
+    }
+    parts.clear();
+  }
+}
+
 InMessage ParticipantLink::receive_expected(MessageType expected, std::uint64_t step, double time, bool* dt_changed) {
   last_step_ = step;
   last_time_ = time;
   const std::string waiting_for = describe_wait(expected, step, time);
+  const bool handshake = expected == MessageType::start;
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(silence_timeout_);
   while (true) {
-    zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
-    const auto timeout = std::chrono::milliseconds(static_cast<long>(silence_timeout_ * 1000.0));
+    // Until START, the monitor's handshake failures end the wait at once.
+    zmq::pollitem_t items[2] = {{socket_.handle(), 0, ZMQ_POLLIN, 0}, {monitor_.handle(), 0, ZMQ_POLLIN, 0}};
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     int ready = 0;
     try {
-      ready = zmq::poll(&item, 1, timeout);
+      ready = left.count() > 0 ? zmq::poll(items, handshake ? 2 : 1, left) : 0;
     } catch (const zmq::error_t& error) {
       if (error.num() != EINTR) throw;
       continue;  // a signal the solver handles itself
+    }
+    if (handshake && (items[1].revents & ZMQ_POLLIN)) {
+      check_handshake_events();
+      if (!(items[0].revents & ZMQ_POLLIN)) continue;
     }
     if (ready == 0)
       throw CouplingError(to_string(role_) + ": no message from the coupler for " + std::to_string(silence_timeout_) +
                           " s while waiting for " + waiting_for + " (the coupler is gone or hung)");
     std::vector<zmq::message_t> parts;
     if (!zmq::recv_multipart(socket_, std::back_inserter(parts))) continue;
+    deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(silence_timeout_);  // silence, not total
     InMessage message;
     try {
       message = decode_message(std::move(parts));

@@ -11,7 +11,7 @@ gtest_discover_tests(test_coupler DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LAB
 add_executable(fdcosim-test-peer test_peer_main.cpp)
 target_link_libraries(fdcosim-test-peer PRIVATE fdcosim_test_peers)
 
-add_executable(test_coupler_failures test_coupler_failures.cpp peer_process.cpp)
+add_executable(test_coupler_failures test_coupler_failures.cpp test_coupler_security.cpp peer_process.cpp)
 target_link_libraries(test_coupler_failures PRIVATE fdcosim_test_peers GTest::gtest_main)
 target_compile_definitions(test_coupler_failures PRIVATE FDCOSIM_TEST_PEER="$<TARGET_FILE:fdcosim-test-peer>")
 add_dependencies(test_coupler_failures fdcosim-test-peer)

@@ -63,6 +63,8 @@ class LiveCoupler {
   const std::string& endpoint() const { return endpoint_; }
   std::future<std::string>& failure() { return failure_; }
   const coupler::CouplerSummary& summary() const { return summary_; }
+  /// The coupler's log; read it only once failure() is ready (the run is over).
+  std::string log() const { return log_.str(); }
 
  private:
   zmq::context_t context_{1};

@@ -110,6 +110,7 @@ PeerResult run_scripted_fe(const PeerScript& script) {
   const protocol::InterfaceMesh mesh = cylinder_mesh(script.around, script.along);
   protocol::LinkOptions options;
   options.handshake_timeout = 10.0;
+  options.curve = script.curve;
   protocol::ParticipantLink link(protocol::Role::fe, script.endpoint, "scripted-fe", "test", options, script.context);
   return guarded(link, [&](PeerResult& result) {
     const protocol::StartInfo start = link.hello(script.stable_dt, &mesh);
@@ -148,6 +149,7 @@ PeerResult run_scripted_fe(const PeerScript& script) {
 PeerResult run_scripted_dem(const PeerScript& script) {
   protocol::LinkOptions options;
   options.handshake_timeout = 10.0;
+  options.curve = script.curve;
   protocol::ParticipantLink link(protocol::Role::dem, script.endpoint, "scripted-dem", "test", options, script.context);
   return guarded(link, [&](PeerResult& result) {
     const protocol::StartInfo start = link.hello(script.stable_dt, nullptr);

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 
 #include "fdcosim/coupler/interface_map.hpp"
 #include "fdcosim/coupler/settings.hpp"
+#include "fdcosim/protocol/link_security.hpp"
 #include "fdcosim/protocol/messages.hpp"
 
 namespace fdcosim::testing {
@@ -34,6 +36,7 @@ struct PeerScript {
   std::uint64_t fault_step = 0;
   double step_seconds = 0.0;  ///< busy time per step (spin), to imitate a solver's cost
   int around = 4, along = 3;  ///< FE interface mesh size
+  std::optional<protocol::ClientKeys> curve;  ///< CurveZMQ keys of this peer's link (none: plain)
   double fe_gain = 1e-4;      ///< a in the FE recurrence (a k = 0.2: stable in both schemes) (tests change it to make a replay differ)
 };
 

@@ -68,7 +68,7 @@ void report_run_cost(const Simulation& simulation, std::uint64_t n_steps, std::c
 }
 
 int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoint,
-                        const std::filesystem::path& out) {
+                        const protocol::LinkOptions& link_options, const std::filesystem::path& out) {
   std::filesystem::create_directories(out);
   Packing packing;
   if (!settings.packing_file.empty()) {
@@ -81,7 +81,7 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
     packing = packing_of(generated);
   }
   CoupledSoil soil(settings, packing);
-  protocol::ParticipantLink link(protocol::Role::dem, endpoint, "fdcosim-dem", FDCOSIM_VERSION);
+  protocol::ParticipantLink link(protocol::Role::dem, endpoint, "fdcosim-dem", FDCOSIM_VERSION, link_options);
   try {
     const protocol::StartInfo start = link.hello(soil.stable_timestep(), nullptr);
     soil.attach_interface(start.triangles, start.vertex_coordinates);
@@ -248,9 +248,10 @@ class PulloutScene final : public Scene {
   int run_coupled(const casefile::CaseFile& file, const CoupledRunInputs& inputs,
                   const std::filesystem::path& out) const override {
     SceneSettings settings = read_scene_settings(file);
+    const protocol::LinkOptions link_options = protocol::link_options_of_case(file, protocol::Role::dem);  // keys first
     if (const auto packing = inputs.stage_dirs.find(kPackingStage); packing != inputs.stage_dirs.end())
       settings.packing_file = packing->second / "packing.h5";
-    return run_coupled_pullout(settings, inputs.endpoint, out);
+    return run_coupled_pullout(settings, inputs.endpoint, link_options, out);
   }
 };
 

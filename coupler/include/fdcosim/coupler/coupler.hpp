@@ -29,6 +29,11 @@
 // solver gets its part in START, and the coupler sends again what crossed
 // the cut.
 //
+// Security ([coupling.security] curve = true, curve_guard.hpp): the ROUTER
+// is a CURVE server; only clients whose public key is authorized finish the
+// handshake, so a stranger's frames never reach the run; every refused
+// connection is logged and counted in the startup timeout's message.
+//
 // Failure: a participant that sends garbage or an out-of-order / mismatched
 // message, reports an error, loses its connection (process gone: found by a
 // ping every heartbeat) or stays silent longer than [coupling] timeout makes
@@ -47,6 +52,8 @@
 #include <zmq.hpp>
 
 #include "fdcosim/coupler/settings.hpp"
+
+namespace fdcosim::coupler { class CurveGuard; }
 
 namespace fdcosim::coupler {
 
@@ -103,6 +110,7 @@ class Coupler {
   zmq::context_t& context_;
   CouplerConfig config_;
   zmq::socket_t socket_;
+  std::unique_ptr<CurveGuard> guard_;  ///< [coupling.security] curve = true: the ZAP handler
   std::string ipc_file_;  ///< the socket file bound, "" for tcp and inproc
 };
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "fdcosim/case/case_reader.hpp"
+#include "fdcosim/protocol/link_security.hpp"
 #include "fdcosim/protocol/wire_types.hpp"
 
 namespace fdcosim::coupler {
@@ -50,6 +51,9 @@ struct CouplingSettings {
   /// Run a lagged scheme (parallel, pipelined) in a coupled case although its
   /// measured error passes the tolerance (coupler/README.md); refused otherwise.
   bool accept_lag_error = false;
+  /// [coupling.security]: CurveZMQ keys (off by default), read with its
+  /// paths resolved by protocol::read_security_settings(case file).
+  protocol::SecuritySettings security;
 };
 
 /// [checkpoint]: when a coupled run writes a checkpoint of every process
@@ -75,7 +79,7 @@ std::string lagged_scheme_refusal(Scheme scheme);
 /// A relative output dir is relative to the current directory.
 CaseSettings read_case_settings(const casefile::Section& root);
 
-/// Reads and finishes [coupling]. All keys are optional except the run
+/// Reads and finishes [coupling] but for [coupling.security] (see above). All keys are optional except the run
 /// length, which a coupled case (`coupled`: both fe and dem) must give as
 /// n_steps or end_time; a solo case may leave [coupling] out.
 CouplingSettings read_coupling_settings(const casefile::Section& root, bool coupled);

@@ -28,6 +28,11 @@
 // solver loads start.resume_file and its loop begins at start.resume_step
 // with t = start.resume_time.
 //
+// Security: with LinkOptions::curve the link is a CurveZMQ client
+// (link_security.hpp); a coupler that refuses its key, or that does not
+// speak CURVE when this link does (or the reverse), makes hello() throw
+// CouplingError at once, naming the case keys to check.
+//
 // Failure: receive_* and hello() throw PeerStopped when the coupler stops the
 // run (the partner failed, the user pressed Ctrl-C, ...) and CouplingError
 // when the coupler refuses this solver, reports an error, sends garbage or
@@ -54,6 +59,7 @@
 #include <zmq.hpp>
 
 #include "fdcosim/protocol/buffer_pool.hpp"
+#include "fdcosim/protocol/link_security.hpp"
 #include "fdcosim/protocol/messages.hpp"
 
 namespace fdcosim::protocol {
@@ -79,7 +85,14 @@ struct LinkOptions {
   /// Seconds of silence from the coupler before giving up, until START
   /// arrives; after that the coupler's own [coupling] timeout is used.
   double handshake_timeout = 30.0;
+  /// CurveZMQ keys ([coupling.security] curve = true: load_client_keys);
+  /// none: a plain link, which a coupler that requires CURVE refuses.
+  std::optional<ClientKeys> curve;
 };
+
+/// The link options a case asks of `role`'s solver: its CURVE keys when
+/// [coupling.security] curve = true.
+LinkOptions link_options_of_case(const casefile::CaseFile& file, Role role);
 
 struct ForcesData {
   InMessage message;         ///< owns the bytes the view points into
@@ -159,6 +172,9 @@ class ParticipantLink {
 
  private:
   InMessage receive_expected(MessageType expected, std::uint64_t step, double time, bool* dt_changed);
+  /// A failed handshake reported by the socket's monitor while waiting for
+  /// START: the coupler refused this solver's key, or one side lacks CURVE.
+  void check_handshake_events();
   void send(const OutMessage& message);
   void check_size(const char* what, std::size_t n_values) const;
   SharedArray copy_to_buffer(const std::vector<double>& values);
@@ -169,6 +185,8 @@ class ParticipantLink {
   LinkOptions options_;
   std::unique_ptr<zmq::context_t> own_context_;
   zmq::socket_t socket_;
+  zmq::socket_t monitor_;  ///< handshake events of socket_, read until START
+  std::string endpoint_;
   StartInfo start_;
   std::optional<DtChange> held_change_;  // arrived, effective from a later step
   std::vector<CheckpointRequest> checkpoint_requests_;  // arrived, in step order
