@@ -834,7 +834,11 @@ Coupler::Coupler(zmq::context_t& context, CouplerConfig config)
   socket_.set(zmq::sockopt::heartbeat_timeout, 3000);
   try {
     if (const auto keys = protocol::load_server_keys(config_.coupling.security))
+    {
       guard_ = std::make_unique<CurveGuard>(context_, socket_, *keys);
+      (config_.log ? *config_.log : std::cerr) << "fdcosim-coupler: CurveZMQ on: " << keys->authorized.size()
+                                              << " authorized client key(s)" << std::endl;
+    }
   } catch (const std::runtime_error& error) {
     throw CouplerFailure(error.what());
   }

@@ -18,3 +18,12 @@ add_test(NAME end_to_end.coupling_schemes
                  ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_SOURCE_DIR}/pullout_tiny.toml
                  ${CMAKE_CURRENT_BINARY_DIR}/coupling_schemes_work)
 set_tests_properties(end_to_end.coupling_schemes PROPERTIES LABELS end_to_end TIMEOUT 600)
+
+# The tiny case with the coupler, the FE and the DEM in three network
+# namespaces over tcp: bitwise the local run's results, and a clean stop of
+# every process when the DEM host's link is cut. Needs root (skipped otherwise).
+add_test(NAME end_to_end.tcp_namespaces
+         COMMAND ${FDCOSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_tcp_namespaces.py
+                 ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_SOURCE_DIR}/pullout_tiny.toml
+                 ${CMAKE_CURRENT_BINARY_DIR}/tcp_namespaces_work)
+set_tests_properties(end_to_end.tcp_namespaces PROPERTIES LABELS end_to_end TIMEOUT 600 SKIP_RETURN_CODE 77)
