@@ -8,7 +8,8 @@ set(fuzz_sources test_fuzz.cpp ${FDCOSIM_PROTOCOL_SOURCES} ${FDCOSIM_PARTICIPANT
     ${PROJECT_SOURCE_DIR}/coupler/src/coupler.cpp ${PROJECT_SOURCE_DIR}/coupler/src/interface_map.cpp
     ${PROJECT_SOURCE_DIR}/coupler/src/timeline.cpp ${PROJECT_SOURCE_DIR}/coupler/src/trace.cpp
     ${PROJECT_SOURCE_DIR}/coupler/src/settings.cpp ${PROJECT_SOURCE_DIR}/coupler/src/endpoints.cpp
-    ${PROJECT_SOURCE_DIR}/coupler/src/checkpoint_store.cpp ${PROJECT_SOURCE_DIR}/coupler/src/coupler_checkpoint.cpp)
+    ${PROJECT_SOURCE_DIR}/coupler/src/checkpoint_store.cpp ${PROJECT_SOURCE_DIR}/coupler/src/coupler_checkpoint.cpp
+    ${PROJECT_SOURCE_DIR}/coupler/src/curve_guard.cpp ${PROJECT_SOURCE_DIR}/protocol/src/link_security.cpp)
 add_executable(test_protocol_fuzz ${fuzz_sources})
 target_include_directories(test_protocol_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/protocol/include ${PROJECT_SOURCE_DIR}/coupler/include)
 target_compile_definitions(test_protocol_fuzz PRIVATE FDCOSIM_VERSION="${PROJECT_VERSION}")
