@@ -105,7 +105,11 @@ void CurveGuard::read_monitor(std::ostream& log) {
       refuse(log, "on " + endpoint + ": broken CURVE handshake (ZMTP protocol error " + hex(value) +
                       "; a peer with the wrong coupler_public_key?)");
     else
-      refuse(log, "on " + endpoint + ": handshake failed (" + zmq_strerror(static_cast<int>(value)) + ")");
+      // The peer hung up first: one without CURVE that saw the coupler's
+      // mechanism (which side notices the mismatch first is a race), or a
+      // port scanner.
+      refuse(log, "on " + endpoint + ": the peer hung up during the handshake (" +
+                      zmq_strerror(static_cast<int>(value)) + "): no CURVE, or not this coupler's public key");
     event.clear();
   }
 }

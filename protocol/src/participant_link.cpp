@@ -17,6 +17,12 @@ std::string describe_wait(MessageType expected, std::uint64_t step, double time)
   return to_string(expected) + " of step " + std::to_string(step) + " (t = " + std::to_string(time) + " s)";
 }
 
+std::string hex(std::uint32_t value) {
+  char text[16];
+  std::snprintf(text, sizeof text, "0x%x", value);
+  return text;
+}
+
 /// A monitor endpoint of its own for each link (several links share a
 /// context in the tests).
 std::string monitor_endpoint(const void* link) {
@@ -56,13 +62,19 @@ ParticipantLink::ParticipantLink(Role role, const std::string& endpoint, std::st
   }
   const std::string monitor = monitor_endpoint(this);
   if (zmq_socket_monitor(socket_.handle(), monitor.c_str(),
-                         ZMQ_EVENT_HANDSHAKE_FAILED_AUTH | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) != 0)
+                         ZMQ_EVENT_HANDSHAKE_FAILED_AUTH | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
+                             ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL) != 0)
     throw zmq::error_t();
   monitor_.connect(monitor);
   socket_.connect(endpoint);
 }
 
-ParticipantLink::~ParticipantLink() = default;
+ParticipantLink::~ParticipantLink() {
+  // Stop the monitor before the socket closes (a link refused during the
+  // handshake still has it running), so no event is sent to a monitor
+  // socket that is going away.
+  zmq_socket_monitor(socket_.handle(), nullptr, 0);
+}
 
 void ParticipantLink::send(const OutMessage& message) { send_message(socket_, message); }
 
@@ -160,39 +172,52 @@ void ParticipantLink::report_checkpoint(std::uint64_t step, double time,
 }
 
 void ParticipantLink::send_error(const std::string& text) noexcept {
+  // A link the coupler refused at the handshake has nobody to tell (and a
+  // DEALER without a connection would block on send).
+  if (refused_) return;
   try {
+    socket_.set(zmq::sockopt::sndtimeo, 1000);
     send(make_text_message(MessageType::error, role_, last_step_, last_time_, text));
   } catch (...) {
     // The coupler may be gone already; the solver exits non-zero anyway.
   }
 }
 
+void ParticipantLink::refused(const std::string& text) {
+  refused_ = true;
+  throw CouplingError(text);
+}
+
 void ParticipantLink::check_handshake_events() {
   std::vector<zmq::message_t> parts;
   while (zmq::recv_multipart(monitor_, std::back_inserter(parts), zmq::recv_flags::dontwait)) {
-    if (parts.empty() || parts[0].size() < 6) continue;
+    const std::vector<zmq::message_t> event_parts = std::move(parts);
+    parts.clear();
+    if (event_parts.empty() || event_parts[0].size() < 6) continue;
     std::uint16_t event = 0;
     std::uint32_t value = 0;
-    std::memcpy(&event, parts[0].data(), sizeof event);
-    std::memcpy(&value, static_cast<const char*>(parts[0].data()) + 2, sizeof value);
+    std::memcpy(&event, event_parts[0].data(), sizeof event);
+    std::memcpy(&value, static_cast<const char*>(event_parts[0].data()) + 2, sizeof value);
     const std::string who = to_string(role_) + ": the coupler at " + endpoint_;
     if (event == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH)
-      throw CouplingError(who + " refused this solver's CURVE key (ZAP status " + std::to_string(value) +
-                          "): its [coupling.security] " + to_string(role_) +
-                          "_public_key is not among the coupler's authorized_keys");
+      refused(who + " refused this solver's CURVE key (ZAP status " + std::to_string(value) +
+              "): its [coupling.security] " + to_string(role_) +
+              "_public_key is not among the coupler's authorized_keys");
     if (event == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL) {
       if (value == ZMQ_PROTOCOL_ERROR_ZMTP_MECHANISM_MISMATCH)
-        throw CouplingError(who + (options_.curve ? " does not use CURVE, and this solver's case has "
-                                                    "[coupling.security] curve = true"
-                                                  : " requires CURVE authentication: set [coupling.security] curve = "
-                                                    "true and this solver's keys in the case"));
-      throw CouplingError(who + " broke off the secure handshake (ZMTP protocol error 0x" + [&] {
-        char hex[16];
-        std::snprintf(hex, sizeof hex, "%x", value);
-        return std::string(hex);
-      }() + "): is [coupling.security] coupler_public_key that coupler's public key?");
+        refused(who + (options_.curve ? " does not use CURVE, and this solver's case has "
+                                        "[coupling.security] curve = true"
+                                      : " requires CURVE authentication: set [coupling.security] curve = "
+                                        "true and this solver's keys in the case"));
+      refused(who + " broke off the secure handshake (ZMTP protocol error " + hex(value) +
+              "): is [coupling.security] coupler_public_key that coupler's public key?");
     }
-    parts.clear();
+    // A CURVE server that cannot read this client's handshake (it was
+    // encrypted for another server key) just closes the connection; once
+    // could be a coupler going away, a few times in a row is the key.
+    if (event == ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL && options_.curve && ++handshakes_closed_ >= 3)
+      refused(who + " closed the connection during the CURVE handshake " + std::to_string(handshakes_closed_) +
+              " times: is [coupling.security] coupler_public_key that coupler's public key?");
   }
 }
 

@@ -113,6 +113,17 @@ TEST(CouplerSecurity, StrangerWithoutKeysCannotJoinOrInject) {
   EXPECT_TRUE(contains(log, "no CURVE")) << log;
 }
 
+/// A secured run over tcp whose DEM has its keys and whose FE has `fe_keys`
+/// (none: a plain link); the coupler waits 3 s for them.
+CoupledRun run_with_fe_keys(const KeySet& keys, std::optional<protocol::ClientKeys> fe_keys) {
+  auto coupling = secured_coupling(keys);
+  coupling.startup_timeout = 3.0;
+  PeerScript fe, dem;
+  fe.curve = std::move(fe_keys);
+  dem.curve = keys.client(protocol::Role::dem);
+  return run_coupled(Transport::tcp, coupling, fe, dem);
+}
+
 // (b) A solver with a valid CURVE key pair that is not among the authorized
 // keys (another key set's fe key): ZAP refuses it; the coupler logs the
 // peer's address and key, its startup timeout names the missing participant
@@ -121,17 +132,13 @@ TEST(CouplerSecurity, StrangerWithoutKeysCannotJoinOrInject) {
 TEST(CouplerSecurity, SolverWithAnUnknownKeyIsRefused) {
   if (!zmq_has("curve")) GTEST_SKIP() << "this libzmq has no CURVE";
   const KeySet keys("authorized"), other("unknown");
-  auto coupling = secured_coupling(keys);
-  coupling.startup_timeout = 3.0;
-  PeerScript fe, dem;
-  fe.curve = other.client(protocol::Role::fe);
-  fe.curve->coupler_public_key = keys.client(protocol::Role::fe).coupler_public_key;  // the right coupler
-  dem.curve = keys.client(protocol::Role::dem);
+  protocol::ClientKeys fe_keys = other.client(protocol::Role::fe);
+  fe_keys.coupler_public_key = keys.client(protocol::Role::fe).coupler_public_key;  // the right coupler
   const auto begin = std::chrono::steady_clock::now();
-  const CoupledRun run = run_coupled(Transport::tcp, coupling, fe, dem);
+  const CoupledRun run = run_with_fe_keys(keys, fe_keys);
   EXPECT_TRUE(contains(run.failure, "participant(s) fe did not connect within 3 s")) << run.failure;
   EXPECT_TRUE(contains(run.failure, "from 127.0.0.1")) << run.failure;
-  EXPECT_TRUE(contains(run.failure, "unknown public key " + fe.curve->public_key)) << run.failure;
+  EXPECT_TRUE(contains(run.failure, "unknown public key " + fe_keys.public_key)) << run.failure;
   EXPECT_TRUE(contains(run.fe.error, "refused this solver's CURVE key")) << run.fe.error;
   EXPECT_TRUE(contains(run.fe.error, "fe_public_key is not among the coupler's authorized_keys")) << run.fe.error;
   EXPECT_TRUE(run.dem.stopped) << run.dem.error;
@@ -140,16 +147,30 @@ TEST(CouplerSecurity, SolverWithAnUnknownKeyIsRefused) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count(), 8.0);
 }
 
+// A solver that trusts another coupler's public key (a key set mixed up):
+// the coupler cannot read its handshake and logs the refusal, and the solver stops
+// at once, pointing at coupler_public_key.
+TEST(CouplerSecurity, SolverWithTheWrongCouplerKeyIsRefused) {
+  if (!zmq_has("curve")) GTEST_SKIP() << "this libzmq has no CURVE";
+  const KeySet keys("right"), other("wrong");
+  protocol::ClientKeys fe_keys = keys.client(protocol::Role::fe);
+  fe_keys.coupler_public_key = other.client(protocol::Role::fe).coupler_public_key;
+  const CoupledRun run = run_with_fe_keys(keys, fe_keys);
+  EXPECT_TRUE(contains(run.failure, "participant(s) fe did not connect")) << run.failure;
+  // The coupler sees its side of the broken handshake, or the peer hanging up first (a race).
+  EXPECT_TRUE(contains(run.failure, "at authentication, last on tcp://127.0.0.1:")) << run.failure;
+  EXPECT_TRUE(contains(run.failure, "broken CURVE handshake") || contains(run.failure, "hung up during the handshake"))
+      << run.failure;
+  EXPECT_TRUE(contains(run.fe.error, "closed the connection during the CURVE handshake")) << run.fe.error;
+  EXPECT_TRUE(contains(run.fe.error, "coupler_public_key")) << run.fe.error;
+}
+
 // A solver without keys against a coupler that requires them is told so
 // by its own link, at once.
 TEST(CouplerSecurity, PlainSolverIsToldTheCouplerRequiresCurve) {
   if (!zmq_has("curve")) GTEST_SKIP() << "this libzmq has no CURVE";
   const KeySet keys("plain");
-  auto coupling = secured_coupling(keys);
-  coupling.startup_timeout = 3.0;
-  PeerScript dem;
-  dem.curve = keys.client(protocol::Role::dem);
-  const CoupledRun run = run_coupled(Transport::tcp, coupling, PeerScript{}, dem);
+  const CoupledRun run = run_with_fe_keys(keys, std::nullopt);
   EXPECT_TRUE(contains(run.fe.error, "requires CURVE authentication")) << run.fe.error;
   EXPECT_TRUE(contains(run.failure, "participant(s) fe did not connect")) << run.failure;
 }

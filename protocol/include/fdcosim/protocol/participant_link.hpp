@@ -175,6 +175,7 @@ class ParticipantLink {
   /// A failed handshake reported by the socket's monitor while waiting for
   /// START: the coupler refused this solver's key, or one side lacks CURVE.
   void check_handshake_events();
+  [[noreturn]] void refused(const std::string& text);
   void send(const OutMessage& message);
   void check_size(const char* what, std::size_t n_values) const;
   SharedArray copy_to_buffer(const std::vector<double>& values);
@@ -187,6 +188,8 @@ class ParticipantLink {
   zmq::socket_t socket_;
   zmq::socket_t monitor_;  ///< handshake events of socket_, read until START
   std::string endpoint_;
+  unsigned handshakes_closed_ = 0;  ///< CURVE handshakes the coupler closed before START
+  bool refused_ = false;            ///< the coupler refused this link at the handshake
   StartInfo start_;
   std::optional<DtChange> held_change_;  // arrived, effective from a later step
   std::vector<CheckpointRequest> checkpoint_requests_;  // arrived, in step order
