@@ -4,18 +4,21 @@ steps with both solvers' links through delay_relay.py at 0.1, 1 and 10 ms
 one-way delay, for each coupling scheme (bench/latency/README.md).
 
     latency_bench.py BIN_DIR [--case tests/end_to_end/pullout_tiny.toml]
-                     [--end-time 0.002] [--delays 0.1,1,10] [--work DIR]
+                     [--end-time 0.002] [--delays 0.1,1,10] [--curve] [--work DIR]
 
 Prints, per scheme and delay, the coupled steps, the wall time per step, the
 time per step added against the same run without the relay (tcp loopback),
 and the bytes per step each way through the relay. parallel and pipelined
 run with coupling.accept_lag_error = true (their error is measured in
-docs/speed-vs-error.md; here only their speed matters). Everything runs on
+docs/speed-vs-error.md; here only their speed matters). --curve runs every
+link with CurveZMQ (fresh keys from fdcosim-coupler --keygen), to see what
+the encryption adds. Everything runs on
 this machine: a busy machine slows every row.
 """
 import argparse
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -55,15 +58,15 @@ def prepare(bin_dir, case, end_time, work):
         return f.read(), stage
 
 
-def case_for(text, scheme, work):
-    """The case as run with [coupling] scheme set (and the lag accepted)."""
+def case_for(text, scheme, work, security):
+    """The case as run with [coupling] scheme set (and the lag accepted), and `security` appended."""
     line = 'scheme = "%s"' % scheme + ("" if scheme == "serial" else "\naccept_lag_error = true")
     text, n = re.subn(r'^scheme = "\w+"$', line, text, count=1, flags=re.M)
     if n != 1:
         sys.exit("the case as run has no [coupling] scheme line to set")
     path = os.path.join(work, "case_%s.toml" % scheme)
     with open(path, "w") as f:
-        f.write(text)
+        f.write(text + "\n" + security)
     return path
 
 
@@ -103,18 +106,26 @@ def main():
     parser.add_argument("--end-time", type=float, default=0.002, help="simulated s (the tiny case: ~80 steps)")
     parser.add_argument("--delays", default="0.1,1,10", help="one-way delays, ms, comma-separated")
     parser.add_argument("--schemes", default="serial,parallel,pipelined")
+    parser.add_argument("--curve", action="store_true", help="secure every link with CurveZMQ")
     parser.add_argument("--work", default="results/latency_bench")
     args = parser.parse_args()
     bin_dir = os.path.abspath(args.bin_dir)
     work = os.path.abspath(args.work)
     os.makedirs(work, exist_ok=True)
     text, stage = prepare(bin_dir, os.path.abspath(args.case), args.end_time, work)
-    print("load average %s; %s, end_time %g s" % (" ".join(open("/proc/loadavg").read().split()[:3]),
-                                                  os.path.basename(args.case), args.end_time))
+    security = ""
+    if args.curve:
+        keys = os.path.join(work, "keys")
+        shutil.rmtree(keys, ignore_errors=True)
+        security = subprocess.run([os.path.join(bin_dir, "fdcosim-coupler"), "--keygen", keys], capture_output=True,
+                                  text=True, check=True).stdout
+    print("load average %s; %s, end_time %g s%s" % (" ".join(open("/proc/loadavg").read().split()[:3]),
+                                                    os.path.basename(args.case), args.end_time,
+                                                    ", CurveZMQ" if args.curve else ""))
     print("%-10s %9s %6s %12s %14s %14s %14s" % ("scheme", "delay_ms", "steps", "ms/step", "added ms/step",
                                                   "bytes/step up", "bytes/step dn"))
     for scheme in args.schemes.split(","):
-        case = case_for(text, scheme, work)
+        case = case_for(text, scheme, work, security)
         steps, direct, _, _ = coupled_run(bin_dir, case, stage, None, os.path.join(work, scheme, "direct"))
         print("%-10s %9s %6d %12.3f %14s %14s %14s" % (scheme, "none", steps, 1e3 * direct / steps, "-", "-", "-"),
               flush=True)
