@@ -15,8 +15,8 @@
 
 #include "fdcosim/common/durable_file.hpp"
 #include "fdcosim/coupler/checkpoint_store.hpp"
-#include "fdcosim/coupler/curve_guard.hpp"
 #include "fdcosim/coupler/coupler_checkpoint.hpp"
+#include "fdcosim/coupler/curve_guard.hpp"
 #include "fdcosim/coupler/endpoints.hpp"
 #include "fdcosim/coupler/interface_map.hpp"
 #include "fdcosim/coupler/timeline.hpp"
@@ -833,8 +833,7 @@ Coupler::Coupler(zmq::context_t& context, CouplerConfig config)
   socket_.set(zmq::sockopt::heartbeat_ivl, 500);
   socket_.set(zmq::sockopt::heartbeat_timeout, 3000);
   try {
-    if (const auto keys = protocol::load_server_keys(config_.coupling.security))
-    {
+    if (const auto keys = protocol::load_server_keys(config_.coupling.security)) {
       guard_ = std::make_unique<CurveGuard>(context_, socket_, *keys);
       (config_.log ? *config_.log : std::cerr) << "fdcosim-coupler: CurveZMQ on: " << keys->authorized.size()
                                               << " authorized client key(s)" << std::endl;
