@@ -1,20 +1,22 @@
 #!/usr/bin/env python3
-"""A TCP relay that delays every byte by a fixed time in each direction, and
-counts them: the network between two hosts, for the latency bench
-(bench/latency/README.md). This machine's kernel has no netem queueing
-discipline, so the delay is added in user space.
+"""A TCP relay that adds a fixed one-way delay in each direction, to stand
+in for a network between hosts (bench/latency/README.md). This machine's
+kernel has no netem queueing discipline, so the delay is added in user space.
 
-    delay_relay.py LISTEN_PORT TARGET_HOST TARGET_PORT ONE_WAY_DELAY_MS [--stats FILE]
+    delay_relay.py --listen 127.0.0.1:6001 --to 127.0.0.1:6000 --delay-ms 1
 
-Listens on 127.0.0.1:LISTEN_PORT; each connection is forwarded to
-TARGET_HOST:TARGET_PORT. A chunk read at time t is written at t + delay, in
-order (a link of that latency and unbounded bandwidth). Each direction has
-a reading and a writing thread, and the writer sleeps with time.sleep
-(clock_nanosleep: some 0.1 ms late at most; an event loop's millisecond
-timers would add up to 1 ms to every hop). On SIGTERM or SIGINT it writes
-{"bytes_up": ..., "bytes_down": ...} to FILE (up: towards the target).
+Every connection accepted on --listen is forwarded to --to; each chunk read
+from one side is written to the other --delay-ms after it arrived, in
+order, so the relay delays the traffic without limiting its rate (a long
+fat pipe, not a slow one). Each direction has a reading and a writing
+thread, and the writer waits with time.sleep (clock_nanosleep: about 0.1 ms
+late at most; an event loop's epoll timeout is rounded up to whole
+milliseconds, which would turn a 0.1 ms delay into 1 ms). Prints
+"@listening HOST:PORT" once ready; on SIGTERM or SIGINT prints
+"@bytes UP DOWN" (client to server, server to client, over all
+connections) and exits 0.
 """
-import json
+import argparse
 import queue
 import signal
 import socket
@@ -22,25 +24,33 @@ import sys
 import threading
 import time
 
-totals = {"bytes_up": 0, "bytes_down": 0}
+totals = {"up": 0, "down": 0}
 lock = threading.Lock()
 
 
-def forward(source, target, delay, key):
+def address(text):
+    host, _, port = text.rpartition(":")
+    return host, int(port)
+
+
+def pump(source, target, delay, direction):
+    """Copies source to target, each chunk `delay` s after it was read."""
     pending = queue.Queue()
 
     def write():
         while True:
-            due, data = pending.get()
-            if data is None:
-                break
+            due, chunk = pending.get()
             wait = due - time.monotonic()
             if wait > 0:
                 time.sleep(wait)
+            if not chunk:
+                break
             try:
-                target.sendall(data)
+                target.sendall(chunk)
             except OSError:
                 break
+            with lock:
+                totals[direction] += len(chunk)
         try:
             target.shutdown(socket.SHUT_WR)
         except OSError:
@@ -50,45 +60,50 @@ def forward(source, target, delay, key):
     writer.start()
     while True:
         try:
-            data = source.recv(1 << 16)
+            chunk = source.recv(1 << 16)
         except OSError:
-            data = b""
-        if not data:
+            chunk = b""
+        pending.put((time.monotonic() + delay, chunk))
+        if not chunk:
             break
-        with lock:
-            totals[key] += len(data)
-        pending.put((time.monotonic() + delay, data))
-    pending.put((0.0, None))
     writer.join()
 
 
-def serve(connection, host, port, delay):
-    upstream = socket.create_connection((host, port))
-    for s in (connection, upstream):
+def relay(client, to, delay):
+    try:
+        server = socket.create_connection(to)
+    except OSError:
+        client.close()
+        return
+    for s in (client, server):
         s.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-    threading.Thread(target=forward, args=(connection, upstream, delay, "bytes_up"), daemon=True).start()
-    threading.Thread(target=forward, args=(upstream, connection, delay, "bytes_down"), daemon=True).start()
+    threading.Thread(target=pump, args=(client, server, delay, "up"), daemon=True).start()
+    threading.Thread(target=pump, args=(server, client, delay, "down"), daemon=True).start()
 
 
 def main():
-    listen_port, host, port, delay_ms = int(sys.argv[1]), sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
-    stats = sys.argv[sys.argv.index("--stats") + 1] if "--stats" in sys.argv else None
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--listen", required=True, type=address, help="HOST:PORT to accept connections on")
+    parser.add_argument("--to", required=True, type=address, help="HOST:PORT to forward them to")
+    parser.add_argument("--delay-ms", required=True, type=float, help="one-way delay added in each direction, ms")
+    args = parser.parse_args()
 
     def stop(*_):
-        if stats:
-            with lock, open(stats, "w") as f:
-                json.dump(totals, f)
+        with lock:
+            print("@bytes %d %d" % (totals["up"], totals["down"]), flush=True)
         sys.exit(0)
 
     signal.signal(signal.SIGTERM, stop)
     signal.signal(signal.SIGINT, stop)
     listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-    listener.bind(("127.0.0.1", listen_port))
+    listener.bind(args.listen)
     listener.listen()
+    host, port = listener.getsockname()[:2]
+    print("@listening %s:%d" % (host, port), flush=True)
     while True:
-        connection, _ = listener.accept()
-        serve(connection, host, port, delay_ms / 1000.0)
+        client, _ = listener.accept()
+        relay(client, args.to, args.delay_ms / 1000.0)
 
 
 if __name__ == "__main__":
