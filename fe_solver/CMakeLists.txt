@@ -32,6 +32,8 @@ add_library(fdcosim_fe STATIC
   src/pullout_summary.cpp
   src/run_recorder.cpp
   src/standalone_run.cpp
+  src/coupled_step.cpp
+  src/coupled_checkpoint.cpp
   src/coupled_run.cpp
 )
 add_library(fdcosim::fe ALIAS fdcosim_fe)

@@ -1,10 +1,13 @@
 #include <fdcosim/case/case_reader.hpp>
+#include <fdcosim/fe/coupled_checkpoint.hpp>
+#include <fdcosim/fe/coupled_step.hpp>
 #include <fdcosim/fe/fe_runs.hpp>
 #include <fdcosim/fe/run_recorder.hpp>
 #include <fdcosim/protocol/participant_link.hpp>
 
 #include <array>
 #include <iostream>
+#include <optional>
 
 namespace fdcosim::fe {
 namespace {
@@ -60,57 +63,64 @@ int run_coupled(const std::filesystem::path& case_path, const std::string& endpo
   const protocol::StartInfo start = link.hello(simulation.last_stable_step(), &mesh);
   const std::filesystem::path directory = output_dir.empty() ? std::filesystem::path(start.output_dir) : output_dir;
 
-  ResultsWriter writer(directory, model);
-  writer.run_attribute("mode", "coupled");
-  writer.run_attribute("case", file.file().string());
-  RunRecorder recorder(simulation, writer, std::max(start.end_time / 2000.0, start.dt));
+  // A resume that fails is reported to the coupler, which stops the run.
+  const auto reporting_failure = [&](auto&& work) {
+    try {
+      work();
+    } catch (const std::exception& error) {
+      link.send_error(error.what());
+      throw;
+    }
+  };
+  // A resumed run continues the results file its checkpoint kept (a killed
+  // run may have left its own torn). The recorder writes nothing into a
+  // continued file; its state is restored with the rest.
+  std::optional<ResultsWriter> writer;
+  reporting_failure([&] {
+    if (!start.resumed()) {
+      writer.emplace(directory, model);
+      writer->run_attribute("mode", "coupled");
+      writer->run_attribute("case", file.file().string());
+      return;
+    }
+    restore_results_file(start.resume_file, directory);
+    writer.emplace(directory, model, read_checkpoint_results_state(start.resume_file));
+  });
+  RunRecorder recorder(simulation, *writer, std::max(start.end_time / 2000.0, start.dt));
+  const std::size_t n_interface = model.interface.nodes.size();
+  CoupledLoopState loop = CoupledLoopState::fresh(n_interface);
+  double t = 0.0;
+  std::uint64_t n = 0;
+  if (start.resumed()) {
+    reporting_failure([&] {
+      read_coupled_checkpoint(start.resume_file, start.resume_step, start.resume_time, simulation, loop, recorder);
+    });
+    n = start.resume_step;
+    t = start.resume_time;  // exactly as the checkpoint stored it
+    std::cout << "fdcosim-fe: resumed at step " << n << " (t = " << t << " s) from " << start.resume_file
+              << std::endl;
+  }
   std::cout << "fdcosim-fe: coupled at " << endpoint << ": dt = " << link.dt() << " s, " << link.subcycles()
             << " FE substeps (" << link.dt() / link.subcycles() / simulation.last_stable_step()
             << " x the stable step), " << link.n_steps() << " steps, stable step " << simulation.last_stable_step()
             << " s (basis " << to_string(simulation.settings().timestep.basis) << ")" << std::endl;
-  const std::size_t n_interface = model.interface.nodes.size();
   std::vector<double> positions(3 * n_interface), velocities(3 * n_interface);
-  // The soil load before the pull (Table 3): the mean nodal force over the
-  // second half of the hold [fe.pull] start_time, once the soil has settled
-  // on the deformable pipe; the first step's forces when there is no hold.
-  const double pull_start = simulation.settings().pull.start_time;
-  std::vector<double> initial_forces(3 * n_interface, 0.0);
-  std::size_t n_initial = 0;
-  bool initial_written = false;
-  double t = 0.0;
-  std::uint64_t n = 0;
-  // The pull force of the last completed state, for the progress monitor:
-  // positions(n) leave before f_int(u_n), hence the reaction at t_n, exists.
-  double monitor_pull_force = 0.0;
   try {
     for (; n < link.n_steps(); ++n) {
+      // The state of the start of step n, before any of its work (f_int(u_n)
+      // still pending).
+      if (const auto request = link.checkpoint_due(n))
+        link.report_checkpoint(
+            n, t, write_coupled_checkpoint(request->directory, n, t, simulation, loop, recorder, *writer));
       gather_interface(model, simulation.solver(), positions, velocities);
-      link.send_positions(n, t, positions, velocities, {simulation.leading_end_displacement(), monitor_pull_force});
-      // f_int(u_n), the costly half of the step, while the soil computes its
-      // step n against these positions: the forces it returns are the serial
-      // scheme's, so the overlap changes no number (coupler/README.md).
-      simulation.complete_step();
-      if (n > 0) recorder.record();
-      monitor_pull_force = simulation.pull_force();
+      link.send_positions(n, t, positions, velocities, {simulation.leading_end_displacement(), loop.monitor_pull_force});
+      complete_coupling_state(simulation, recorder, loop, n);
       const protocol::ForcesData forces = link.receive_forces(n, t);
       if (forces.forces.size() != 3 * n_interface)
         throw std::runtime_error("coupler sent " + std::to_string(forces.forces.size()) + " force values, expected " +
                                  std::to_string(3 * n_interface));
-      if (!initial_written && (pull_start > 0.0 ? t >= 0.5 * pull_start : n == 0)) {
-        for (std::size_t k = 0; k < initial_forces.size(); ++k) initial_forces[k] += forces.forces[k];
-        ++n_initial;
-      }
-      if (!initial_written && t + link.dt() >= pull_start) {
-        for (double& f : initial_forces) f /= double(n_initial);
-        recorder.set_initial_interface_forces(initial_forces);
-        initial_written = true;
-      }
-      simulation.set_time_step(link.dt() / link.subcycles());
-      bool shrank = false;
-      // The last substep leaves f_int(u_{n+1}) to the next iteration, after
-      // the positions are sent.
-      for (std::uint32_t k = 0; k < link.subcycles(); ++k)
-        shrank |= simulation.advance(forces.forces.data(), /*defer_internal_force=*/k + 1 == link.subcycles());
+      const bool shrank =
+          advance_coupling_step(simulation, recorder, loop, forces.forces.data(), n, t, link.dt(), link.subcycles());
       t += link.dt();
       if (shrank) link.send_timestep_update(n, t, simulation.last_stable_step());
     }

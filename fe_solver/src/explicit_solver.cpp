@@ -174,6 +174,84 @@ void ExplicitSolver::check_stability() const {
   throw InstabilityError(message.str());
 }
 
+ExplicitSolver::State ExplicitSolver::state() const {
+  State s;
+  s.displacement = displacement_;
+  s.velocity = velocity_;
+  s.internal_force = internal_force_;
+  s.applied_force = applied_force_;
+  s.previous_internal_force = previous_internal_force_;
+  s.previous_loading = previous_loading_;
+  s.loading = loading_;
+  s.previous_applied_force = previous_applied_force_;
+  s.last_increment = last_increment_;
+  s.previous_displacement = previous_displacement_;
+  s.time_step = dt_;
+  s.previous_half_step = previous_half_step_;
+  s.time = time_;
+  s.stable_step = stable_step_;
+  s.stable_step_name = stable_step_name_;
+  s.stable_step_evaluated_at = stable_step_evaluated_at_;
+  s.step_count = step_count_;
+  s.started = started_;
+  s.internal_force_pending = internal_force_pending_;
+  s.energies = energies_;
+  s.absolute_work = absolute_work_;
+  s.half_step_kinetic = half_step_kinetic_;
+  s.internal = internal_.state();
+  return s;
+}
+
+std::vector<std::pair<const char*, std::vector<double>*>> ExplicitSolver::State::arrays() {
+  return {{"displacement", &displacement},
+          {"velocity", &velocity},
+          {"internal_force", &internal_force},
+          {"applied_force", &applied_force},
+          {"previous_internal_force", &previous_internal_force},
+          {"previous_loading", &previous_loading},
+          {"loading", &loading},
+          {"previous_applied_force", &previous_applied_force},
+          {"last_increment", &last_increment},
+          {"previous_displacement", &previous_displacement}};
+}
+
+std::vector<std::pair<const char*, const std::vector<double>*>> ExplicitSolver::State::arrays() const {
+  std::vector<std::pair<const char*, const std::vector<double>*>> out;
+  for (const auto& [name, values] : const_cast<State&>(*this).arrays()) out.emplace_back(name, values);
+  return out;
+}
+
+void ExplicitSolver::restore(const State& s) {
+  for (const auto& [name, values] : s.arrays())
+    if (values->size() != n_dofs_)
+      throw std::invalid_argument(std::string("explicit solver state: ") + name + " has " +
+                                  std::to_string(values->size()) + " values, the model " + std::to_string(n_dofs_) +
+                                  " dofs");
+  internal_.restore(s.internal);
+  displacement_ = s.displacement;
+  velocity_ = s.velocity;
+  internal_force_ = s.internal_force;
+  applied_force_ = s.applied_force;
+  previous_internal_force_ = s.previous_internal_force;
+  previous_loading_ = s.previous_loading;
+  loading_ = s.loading;
+  previous_applied_force_ = s.previous_applied_force;
+  last_increment_ = s.last_increment;
+  previous_displacement_ = s.previous_displacement;
+  dt_ = s.time_step;
+  previous_half_step_ = s.previous_half_step;
+  time_ = s.time;
+  stable_step_ = s.stable_step;
+  stable_step_name_ = s.stable_step_name;
+  stable_step_evaluated_at_ = std::size_t(s.stable_step_evaluated_at);
+  step_count_ = std::size_t(s.step_count);
+  started_ = s.started;
+  internal_force_pending_ = s.internal_force_pending;
+  energies_ = s.energies;
+  absolute_work_ = s.absolute_work;
+  half_step_kinetic_ = s.half_step_kinetic;
+}
+
 double ExplicitSolver::reaction(const std::vector<std::size_t>& dofs) const {
   require_internal_force("reaction()");
   double sum = 0.0;

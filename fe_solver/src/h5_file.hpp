@@ -1,5 +1,5 @@
 // The FE results file: the shared HDF5 helper (fdcosim/common/hdf5_file.hpp),
-// created (truncated) when opened, with the FE's names: attribute() for
+// created (truncated) when opened unless told otherwise, with the FE's names: attribute() for
 // set_attribute() and dimensions as hsize_t. Private to fe_solver.
 #pragma once
 
@@ -15,7 +15,7 @@ namespace fdcosim::fe {
 
 class H5File : public common::Hdf5File {
  public:
-  explicit H5File(const std::filesystem::path& path) : Hdf5File(path, Mode::create) {}
+  explicit H5File(const std::filesystem::path& path, Mode mode = Mode::create) : Hdf5File(path, mode) {}
 
   using Hdf5File::write;
   /// A dataset of the given dimensions (row-major; empty: 1-D of every value).

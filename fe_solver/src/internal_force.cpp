@@ -122,6 +122,23 @@ InternalForce::InternalForce(const PipeModel& model, const Material& material, K
   }
 }
 
+void InternalForce::restore(const State& state) {
+  const auto check = [](const char* name, const std::vector<double>& found, const std::vector<double>& expected) {
+    if (found.size() != expected.size())
+      throw std::invalid_argument(std::string("internal force state: ") + name + " has " +
+                                  std::to_string(found.size()) + " values, the model " +
+                                  std::to_string(expected.size()));
+  };
+  check("history", state.history, history_);
+  check("mode_amplitudes", state.mode_amplitudes, mode_amplitudes_);
+  check("mode_residuals", state.mode_residuals, mode_residuals_);
+  check("last_displacement", state.last_displacement, last_displacement_);
+  history_ = state.history;
+  mode_amplitudes_ = state.mode_amplitudes;
+  mode_residuals_ = state.mode_residuals;
+  last_displacement_ = state.last_displacement;
+}
+
 template <unsigned NPE>
 void InternalForce::build_element_stiffness() {
   constexpr unsigned n = 3 * NPE;

@@ -127,6 +127,22 @@ void PullOutSummary::observe_profile(const std::string& profile, double leading_
 
 void PullOutSummary::set_initial_interface_forces(const std::vector<double>& forces) { initial_forces_ = forces; }
 
+PullOutSummary::State PullOutSummary::state() const {
+  return {n_samples_,          peak_time_,      peak_force_,    peak_displacement_, peak_strain_,
+          final_displacement_, initial_forces_, strain_profile_};
+}
+
+void PullOutSummary::restore(const State& state) {
+  n_samples_ = std::size_t(state.n_samples);
+  peak_time_ = state.peak_time;
+  peak_force_ = state.peak_force;
+  peak_displacement_ = state.peak_displacement;
+  peak_strain_ = state.peak_strain;
+  final_displacement_ = state.final_displacement;
+  initial_forces_ = state.initial_forces;
+  strain_profile_ = state.strain_profile;
+}
+
 nlohmann::ordered_json PullOutSummary::to_json() const {
   nlohmann::ordered_json out = nlohmann::ordered_json::object();
   if (n_samples_ > 0) {

@@ -38,6 +38,32 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& directory, const PipeM
   file_->flush();
 }
 
+ResultsWriter::ResultsWriter(const std::filesystem::path& directory, const PipeModel& model, const State& continued)
+    : model_(model),
+      directory_(directory),
+      h5_path_(directory / "fe.h5"),
+      snapshot_times_(continued.snapshot_times),
+      continues_file_(true) {
+  if (!std::filesystem::exists(h5_path_))
+    throw std::runtime_error(h5_path_.string() + ": missing (a resumed run continues the results file of its "
+                                                 "checkpoint, which must be copied there first)");
+  file_ = std::make_unique<H5File>(h5_path_, H5File::Mode::append);
+  const std::vector<std::size_t> expected{model.n_nodes, 3};
+  const std::vector<std::size_t> found = file_->shape("/mesh/points");
+  if (found != expected)
+    throw std::runtime_error(h5_path_.string() + ": /mesh/points has " + std::to_string(found.empty() ? 0 : found[0]) +
+                             " nodes, the model " + std::to_string(model.n_nodes) +
+                             " (the results file is not this case's)");
+  write_xdmf();
+}
+
+ResultsWriter::State ResultsWriter::state() const {
+  if (!pending_.empty())
+    throw std::logic_error("results writer: state() with " + std::to_string(pending_.size()) +
+                           " samples not flushed (call flush() first)");
+  return {snapshot_times_};
+}
+
 ResultsWriter::~ResultsWriter() {
   try {
     flush();

@@ -14,6 +14,9 @@ RunRecorder::RunRecorder(PipeSimulation& simulation, ResultsWriter& writer, doub
       summary_(simulation.model(), simulation.settings().asce),
       pending_profiles_(simulation.settings().output.profiles_at) {
   std::sort(pending_profiles_.begin(), pending_profiles_.end());
+  // A resumed run's stable step may have changed since: the file keeps the
+  // values of the start.
+  if (writer.continues_file()) return;
   const FeSettings& s = simulation.settings();
   writer.run_attribute("material", s.material->describe());
   writer.run_attribute("kinematics", s.kinematics == Kinematics::finite_strain ? "finite_strain" : "small_strain");
@@ -30,6 +33,15 @@ RunRecorder::RunRecorder(PipeSimulation& simulation, ResultsWriter& writer, doub
   writer.run_attribute("axial_shear", s.loads.axial_shear);
   writer.run_attribute("youngs_modulus", s.material->initial_youngs_modulus());
   writer.run_attribute("pull_speed", s.pull.speed);
+}
+
+void RunRecorder::restore(const State& state) {
+  sample_interval_ = state.sample_interval;
+  next_sample_time_ = state.next_sample_time;
+  pending_profiles_ = state.pending_profiles;
+  largest_energy_ratio_ = state.largest_energy_ratio;
+  largest_energy_ratio_time_ = state.largest_energy_ratio_time;
+  summary_.restore(state.summary);
 }
 
 void RunRecorder::sample() {

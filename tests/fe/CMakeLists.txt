@@ -23,3 +23,9 @@ endforeach()
 add_executable(fe_test_coupled_run test_coupled_run.cpp)
 target_link_libraries(fe_test_coupled_run PRIVATE fdcosim_fe fdcosim_coupler fdcosim_participant GTest::gtest_main)
 gtest_discover_tests(fe_test_coupled_run TEST_PREFIX "fe." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fe)
+
+# The FE's part of a coupled checkpoint (it edits a part's HDF5 attributes
+# through fdcosim_common to check the refusals).
+add_executable(fe_test_coupled_checkpoint test_coupled_checkpoint.cpp)
+target_link_libraries(fe_test_coupled_checkpoint PRIVATE fdcosim_fe fdcosim_common GTest::gtest_main)
+gtest_discover_tests(fe_test_coupled_checkpoint TEST_PREFIX "fe." DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fe)

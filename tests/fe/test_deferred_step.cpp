@@ -20,28 +20,6 @@
 namespace fdcosim::fe {
 namespace {
 
-std::string pulled_pipe(const std::string& material) {
-  return R"(
-[fe]
-density = 940.0
-[fe.pipe]
-length = 1.0
-elements_around = 8
-elements_along = 5
-[fe.damping]
-ratio = 0.2
-local = 0.2
-[fe.supports]
-leading_end = "pulled"
-trailing_end = "free"
-[fe.pull]
-speed = 0.5
-target_displacement = 0.01
-[fe.timestep]
-recompute_every = 7
-)" + material;
-}
-
 // Axial surface loads standing in for the soil, changing every step.
 std::vector<double> soil_forces(const PipeSimulation& simulation, int step) {
   std::vector<double> forces(3 * simulation.model().interface.nodes.size());
@@ -50,8 +28,8 @@ std::vector<double> soil_forces(const PipeSimulation& simulation, int step) {
 }
 
 void expect_split_step_equals_step(const std::string& material) {
-  PipeSimulation whole(testing::settings_from(pulled_pipe(material)));
-  PipeSimulation split(testing::settings_from(pulled_pipe(material)));
+  PipeSimulation whole(testing::settings_from(testing::pulled_pipe(material)));
+  PipeSimulation split(testing::settings_from(testing::pulled_pipe(material)));
   for (int n = 0; n < 60; ++n) {
     const std::vector<double> forces = soil_forces(whole, n);
     whole.advance(forces.data());

@@ -127,6 +127,33 @@ class ExplicitSolver {
   /// Energies at t_n (lagging the state by the step that computed them).
   const EnergyBalance& energies() const { return energies_; }
 
+  /// Everything a step reads that earlier steps wrote, as it is between two
+  /// steps (possibly with f_int pending): a checkpoint keeps it, and a
+  /// solver built the same way and restored from it takes the same steps bit
+  /// for bit. The set-up (model, supports, damping) is not in it: it comes
+  /// from the case.
+  struct State {
+    std::vector<double> displacement, velocity, internal_force, applied_force;
+    // The energy bookkeeping's arrays of the last step.
+    std::vector<double> previous_internal_force, previous_loading, loading, previous_applied_force, last_increment,
+        previous_displacement;
+    double time_step = 0.0, previous_half_step = 0.0, time = 0.0;
+    double stable_step = 0.0;
+    std::string stable_step_name;
+    std::uint64_t stable_step_evaluated_at = 0, step_count = 0;
+    bool started = false, internal_force_pending = false;
+    EnergyBalance energies;
+    double absolute_work = 0.0, half_step_kinetic = 0.0;
+    InternalForce::State internal;
+
+    /// The solver's arrays (not `internal`'s) by name.
+    std::vector<std::pair<const char*, std::vector<double>*>> arrays();
+    std::vector<std::pair<const char*, const std::vector<double>*>> arrays() const;
+  };
+  State state() const;
+  /// Throws std::invalid_argument, naming the array, if a size differs from this model's.
+  void restore(const State& state);
+
  private:
   void check_stability() const;
   void require_internal_force(const char* what) const;

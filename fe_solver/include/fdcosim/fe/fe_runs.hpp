@@ -11,7 +11,10 @@
 // velocity of central differences) with the monitor {leading-end
 // displacement, pull force}, receive the nodal forces, advance `subcycles`
 // FE steps of dt / subcycles holding them. A stable step that shrinks (a
-// stiffening material) is reported with a timestep update.
+// stiffening material) is reported with a timestep update. At the top of a
+// step the coupler asked a checkpoint of, the FE writes its part
+// (coupled_checkpoint.hpp); a resumed run restores it and continues from
+// that step.
 #pragma once
 
 #include <filesystem>

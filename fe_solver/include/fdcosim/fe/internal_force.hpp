@@ -42,6 +42,17 @@ class InternalForce {
   void compute(const double* displacement, double* force);
 
   const std::vector<double>& history() const { return history_; }
+
+  /// What the next compute() reads besides the displacement: the material
+  /// history and the incompatible modes' amplitudes, their last residuals and
+  /// the displacement they were solved at (empty without modes). A
+  /// checkpoint keeps it so that a resumed run continues bit for bit.
+  struct State {
+    std::vector<double> history, mode_amplitudes, mode_residuals, last_displacement;
+  };
+  State state() const { return {history_, mode_amplitudes_, mode_residuals_, last_displacement_}; }
+  /// Throws std::invalid_argument, naming the array, if a size differs from this model's.
+  void restore(const State& state);
   /// True when compute() is the precomputed f = K u (linear, small strain).
   bool uses_element_stiffness() const { return !element_stiffness_.empty(); }
   Kinematics kinematics() const { return kinematics_; }

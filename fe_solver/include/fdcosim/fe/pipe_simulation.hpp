@@ -66,6 +66,20 @@ class PipeSimulation {
   /// The stable step of the last evaluation on [fe.timestep] basis, s.
   double last_stable_step() const { return last_stable_step_; }
 
+  /// The solver's state and the stable steps a later step compares with (a
+  /// checkpoint's; see ExplicitSolver::State). The model, loads and supports
+  /// come from the settings.
+  struct State {
+    ExplicitSolver::State solver;
+    double last_stable_step = 0.0, announced_stable_step = 0.0;
+  };
+  State state() const { return {solver_.state(), last_stable_step_, announced_stable_step_}; }
+  void restore(const State& state) {
+    solver_.restore(state.solver);
+    last_stable_step_ = state.last_stable_step;
+    announced_stable_step_ = state.announced_stable_step;
+  }
+
  private:
   FeSettings settings_;
   PipeModel model_;

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -92,6 +93,23 @@ class PullOutSummary {
 
   nlohmann::ordered_json to_json() const;
 
+  /// The profile the front/mid strain ratio is taken from.
+  struct StrainProfile {
+    std::string profile;
+    double leading_end_displacement;
+    FrontMidStrain strain;
+  };
+  /// What the run has observed so far (a checkpoint keeps it).
+  struct State {
+    std::uint64_t n_samples = 0;
+    double peak_time = 0.0, peak_force = 0.0, peak_displacement = 0.0, peak_strain = 0.0;
+    double final_displacement = 0.0;
+    std::vector<double> initial_forces;
+    std::optional<StrainProfile> strain_profile;
+  };
+  State state() const;
+  void restore(const State& state);
+
  private:
   const PipeModel& model_;
   AsceInputs asce_;
@@ -99,11 +117,6 @@ class PullOutSummary {
   double peak_time_ = 0.0, peak_force_ = 0.0, peak_displacement_ = 0.0, peak_strain_ = 0.0;
   double final_displacement_ = 0.0;
   std::vector<double> initial_forces_;
-  struct StrainProfile {
-    std::string profile;
-    double leading_end_displacement;
-    FrontMidStrain strain;
-  };
   std::optional<StrainProfile> strain_profile_;
 };
 

@@ -19,7 +19,8 @@
 //       DIR/fe_summary.json: a JSON object is a group, a number or text an
 //       attribute (null, a location no node lies in, is NaN)
 // Samples are flushed to the file every few hundred and at close, so a run
-// that fails keeps what it wrote.
+// that fails keeps what it wrote. A resumed run continues the copy of the
+// file its checkpoint kept (coupled_checkpoint.hpp).
 #pragma once
 
 #include <fdcosim/fe/pipe_model.hpp>
@@ -46,8 +47,25 @@ struct SeriesSample {
 
 class ResultsWriter {
  public:
+  /// What a file written so far holds beyond its datasets (a checkpoint
+  /// keeps it): the times of its snapshots, for fe.xdmf.
+  struct State {
+    std::vector<double> snapshot_times;
+  };
+
+  /// Starts DIR/fe.h5 afresh: the mesh and the interface.
   ResultsWriter(const std::filesystem::path& directory, const PipeModel& model);
+  /// Continues DIR/fe.h5 as a checkpoint left it (a resumed run): nothing
+  /// in it is rewritten, samples and snapshots are added after those it
+  /// holds, and fe.xdmf is rewritten for its snapshots. Throws
+  /// std::runtime_error, naming the file, if its mesh is not the model's.
+  ResultsWriter(const std::filesystem::path& directory, const PipeModel& model, const State& continued);
   ~ResultsWriter();
+
+  /// True when this writer continues a file a checkpoint left.
+  bool continues_file() const { return continues_file_; }
+  /// The state after flush() (throws std::logic_error with samples pending).
+  State state() const;
 
   void run_attribute(const std::string& name, double value);
   void run_attribute(const std::string& name, const std::string& value);
@@ -74,6 +92,7 @@ class ResultsWriter {
   std::unique_ptr<H5File> file_;
   std::vector<SeriesSample> pending_;
   std::vector<double> snapshot_times_;
+  bool continues_file_ = false;
 };
 
 }  // namespace fdcosim::fe

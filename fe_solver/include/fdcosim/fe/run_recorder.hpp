@@ -13,6 +13,8 @@ namespace fdcosim::fe {
 
 class RunRecorder {
  public:
+  /// Writes the run's set-up as /run attributes, unless the writer
+  /// continues a file (which has them from the run's start).
   RunRecorder(PipeSimulation& simulation, ResultsWriter& writer, double sample_interval);
 
   /// Call after every step (or coupling step).
@@ -33,6 +35,22 @@ class RunRecorder {
   /// a mass-scaled run. 0 before such a sample.
   double largest_energy_ratio() const { return largest_energy_ratio_; }
   double largest_energy_ratio_time() const { return largest_energy_ratio_time_; }
+
+  /// What the recorder has done so far: when the next sample is due, the
+  /// profiles not reached yet, the energy ratio's largest and the summary's
+  /// observations (a checkpoint keeps it; the samples and snapshots already
+  /// written are in the results file).
+  struct State {
+    double sample_interval = 0.0, next_sample_time = 0.0;
+    std::vector<double> pending_profiles;
+    double largest_energy_ratio = 0.0, largest_energy_ratio_time = 0.0;
+    PullOutSummary::State summary;
+  };
+  State state() const {
+    return {sample_interval_, next_sample_time_, pending_profiles_, largest_energy_ratio_, largest_energy_ratio_time_,
+            summary_.state()};
+  }
+  void restore(const State& state);
 
   /// Above this ratio a mass-scaled run is not quasi-static: the inertia it
   /// added carries a force comparable with the load.
