@@ -23,7 +23,9 @@
 // at once, so the deferred flag differs from step to step).
 //
 // A part of another format, of another model or a truncated part is refused
-// with an error naming the file and what differs.
+// with an error naming the file and what differs; a part that cannot be
+// written fails naming the file and the system's reason, and leaves no file
+// under its final name.
 #include "fe_test_support.hpp"
 
 #include <fdcosim/common/hdf5_file.hpp>
@@ -224,8 +226,20 @@ std::string text_of(const fs::path& path) {
   return text.str();
 }
 
+// This process's folder of runs (ctest runs each test in a process of its
+// own, possibly side by side), removed when the tests end.
+fs::path process_folder() {
+  return fs::temp_directory_path() / ("fdcosim_fe_checkpoint_" + std::to_string(::getpid()));
+}
+class RemoveProcessFolder : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(process_folder()); }
+};
+[[maybe_unused]] ::testing::Environment* const remove_process_folder =
+    ::testing::AddGlobalTestEnvironment(new RemoveProcessFolder);
+
 fs::path test_folder(const std::string& name) {
-  const fs::path folder = fs::temp_directory_path() / ("fdcosim_fe_checkpoint_" + std::to_string(::getpid())) / name;
+  const fs::path folder = process_folder() / name;
   fs::remove_all(folder);
   fs::create_directories(folder);
   return folder;
@@ -348,6 +362,26 @@ TEST(CoupledCheckpoint, RefusesAPartOfAnotherModelOrStep) {
   EXPECT_NE(step.find("of step 3"), std::string::npos) << step;
   EXPECT_NE(step.find("expected step 4"), std::string::npos) << step;
   EXPECT_EQ(resume_error(pipe_case(linear_material, 0.0, 0.0), dt, state, 3, time), "(accepted)");
+}
+
+TEST(CoupledCheckpoint, AStateFileThatCannotBeWrittenFailsNamingItAndTheReason) {
+  const double dt = coupling_step(linear_material);
+  const fs::path folder = test_folder("unwritable");
+  // A directory where the state file's partial name goes: the HDF5 file
+  // cannot be created there.
+  const fs::path checkpoint = folder / "checkpoint";
+  fs::create_directories(checkpoint / (std::string(checkpoint_state_file_name) + ".partial"));
+  CoupledPipe run(pipe_case(linear_material, 0.0, 0.0), dt, folder / "out");
+  run.step();
+  try {
+    run.step(checkpoint);
+    FAIL() << "the checkpoint was written";
+  } catch (const std::runtime_error& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find((checkpoint / checkpoint_state_file_name).string()), std::string::npos) << message;
+    EXPECT_NE(message.find("Is a directory"), std::string::npos) << message;
+  }
+  EXPECT_FALSE(fs::exists(checkpoint / checkpoint_state_file_name));
 }
 
 }  // namespace
