@@ -20,7 +20,9 @@
 // profile snapshots fall on either side of it. Linear with incompatible
 // modes (their amplitudes are state), and Kondner with the stable step
 // re-evaluated every 7 substeps (a step that re-evaluates it is completed
-// at once, so the deferred flag differs from step to step).
+// at once, so the deferred flag differs from step to step); and a pipe that
+// stiffens as it stretches, whose stable step falls on either side of the
+// checkpoint, so that the coupler is told a new one.
 //
 // A part of another format, of another model or a truncated part is refused
 // with an error naming the file and what differs; a part that cannot be
@@ -64,6 +66,14 @@ poisson_ratio = 0.46
 const char* kondner_material = R"(
 [fe.material]
 law = "kondner"
+)";
+// Stiff enough that the stable step falls by more than 1 % (the coupler is
+// told) once before the checkpoint and four times after it: the stable step
+// last told is state.
+const char* stiffening_material = R"(
+[fe.material]
+law = "strain_stiffening"
+kappa = 4000.0
 )";
 
 // The pulled pipe with a hold of `hold` s before the pull and profiles at
@@ -125,7 +135,8 @@ class CoupledPipe {
     }
     complete_coupling_state(simulation_, *recorder_, loop_, n_);
     const std::vector<double> forces = soil_forces(simulation_.model().interface.nodes.size(), n_);
-    advance_coupling_step(simulation_, *recorder_, loop_, forces.data(), n_, t_, dt_, subcycles);
+    shrank_ = advance_coupling_step(simulation_, *recorder_, loop_, forces.data(), n_, t_, dt_, subcycles);
+    shrinks_ += shrank_ ? 1 : 0;
     t_ += dt_;
     ++n_;
   }
@@ -137,6 +148,10 @@ class CoupledPipe {
   }
 
   PipeSimulation& simulation() { return simulation_; }
+  /// Whether the last step's stable step shrank (the coupler would be told),
+  /// and how many steps' did.
+  bool shrank() const { return shrank_; }
+  int shrinks() const { return shrinks_; }
   std::uint64_t n() const { return n_; }
   const std::vector<fs::path>& checkpoint_files() const { return files_; }
   double checkpoint_time() const { return checkpoint_time_; }
@@ -151,23 +166,29 @@ class CoupledPipe {
   std::uint64_t n_ = 0;
   std::vector<fs::path> files_;
   double checkpoint_time_ = 0.0;
+  bool shrank_ = false;
+  int shrinks_ = 0;
 };
 
 // What a step leaves that the next ones build on, after f_int(u_{n+1}).
 struct StepRecord {
   std::vector<double> displacement, velocity;
-  double pull_force, internal_energy, kinetic_energy;
+  double pull_force, internal_energy, kinetic_energy, stable_step;
+  bool shrank;
   bool operator==(const StepRecord& o) const {
     return displacement == o.displacement && velocity == o.velocity && pull_force == o.pull_force &&
-           internal_energy == o.internal_energy && kinetic_energy == o.kinetic_energy;
+           internal_energy == o.internal_energy && kinetic_energy == o.kinetic_energy &&
+           stable_step == o.stable_step && shrank == o.shrank;
   }
 };
 
-StepRecord record_of(PipeSimulation& simulation) {
-  // The copy completes the step (as the next coupling step would at once).
+StepRecord record_of(CoupledPipe& run) {
+  // The record completes the step (as the next coupling step would at once).
+  PipeSimulation& simulation = run.simulation();
   simulation.complete_step();
   const ExplicitSolver& s = simulation.solver();
-  return {s.displacement(), s.velocity(), simulation.pull_force(), s.energies().internal, s.energies().kinetic};
+  return {s.displacement(),     s.velocity(),          simulation.pull_force(),       s.energies().internal,
+          s.energies().kinetic, simulation.last_stable_step(), run.shrank()};
 }
 
 // Every dataset's and attribute's bytes in an HDF5 file, by path
@@ -245,7 +266,8 @@ fs::path test_folder(const std::string& name) {
   return folder;
 }
 
-void expect_resume_equals_run_left_alone(const std::string& material, const std::string& name) {
+void expect_resume_equals_run_left_alone(const std::string& material, const std::string& name,
+                                         bool stable_step_shrinks = false) {
   const double dt = coupling_step(material);
   // The hold ends at 1.5 N: the initial forces are averaged over steps
   // 0.75 N to 1.5 N, across the checkpoint; the second profile is taken
@@ -257,11 +279,17 @@ void expect_resume_equals_run_left_alone(const std::string& material, const std:
 
   // The run left alone, which writes its checkpoint at N as well.
   std::vector<StepRecord> alone;
+  int shrinks_before = 0;
   {
     CoupledPipe run(case_text, dt, folder / "alone");
     while (run.n() < end_step) {
       run.step(run.n() == checkpoint_step ? folder / "alone_checkpoint" : fs::path());
-      if (run.n() > checkpoint_step) alone.push_back(record_of(run.simulation()));
+      if (run.n() > checkpoint_step) alone.push_back(record_of(run));
+      if (run.n() == checkpoint_step) shrinks_before = run.shrinks();
+    }
+    if (stable_step_shrinks) {
+      EXPECT_GT(shrinks_before, 0) << "the stable step fell before the checkpoint";
+      EXPECT_GT(run.shrinks(), shrinks_before) << "the stable step fell after the checkpoint";
     }
     run.finish();
   }
@@ -284,7 +312,7 @@ void expect_resume_equals_run_left_alone(const std::string& material, const std:
   run.resume(files[0], checkpoint_step, checkpoint_time);
   for (std::size_t k = 0; run.n() < end_step; ++k) {
     run.step();
-    ASSERT_TRUE(record_of(run.simulation()) == alone[k]) << "coupling step " << run.n() - 1 << " differs";
+    ASSERT_TRUE(record_of(run) == alone[k]) << "coupling step " << run.n() - 1 << " differs";
   }
   run.finish();
   EXPECT_GT(run.simulation().pull_force(), 0.0) << "the pull has started";
@@ -307,6 +335,10 @@ TEST(CoupledCheckpoint, LinearPipeWithIncompatibleModesResumesBitwise) {
 }
 
 TEST(CoupledCheckpoint, KondnerPipeResumesBitwise) { expect_resume_equals_run_left_alone(kondner_material, "kondner"); }
+
+TEST(CoupledCheckpoint, StiffeningPipeWhoseStableStepFallsResumesBitwise) {
+  expect_resume_equals_run_left_alone(stiffening_material, "stiffening", /*stable_step_shrinks=*/true);
+}
 
 // A checkpoint of step 3 of the linear pipe, in `folder`/checkpoint.
 std::vector<fs::path> checkpoint_of_step_3(const fs::path& folder, double dt) {
