@@ -142,17 +142,18 @@ def full_disk_trial(args, work, reference, sets, stage_cache):
         while not complete_checkpoints(out) and launcher.poll() is None:
             time.sleep(0.02)
         filler = os.path.join(disk, "filler")
-        with open(filler, "wb") as f:
+        if launcher.poll() is not None:
+            print("full disk: the run ended before its disk could be filled")
+            return ["the run ended before its first checkpoint"]
+        with open(filler, "wb", buffering=0) as f:
             try:
                 while True:
                     f.write(b"\0" * (1 << 20))
-                    f.flush()
             except OSError:
                 pass
             try:
                 while True:
                     f.write(b"\0" * 4096)
-                    f.flush()
             except OSError:
                 pass
         output, _ = launcher.communicate(timeout=120)
@@ -204,16 +205,22 @@ def main():
     # The packing stage first, so that the reference's duration is the coupled run's.
     subprocess.run(run_command(args.bin_dir, args.case, os.path.join(work, "warm"), sets, [], stage_cache),
                    check=True, stdout=subprocess.DEVNULL)
+    # The kills fall while the processes run: before the launcher's report.
     begin = time.monotonic()
-    subprocess.run(run_command(args.bin_dir, args.case, reference, sets, [], stage_cache), check=True,
-                   stdout=subprocess.DEVNULL)
-    reference_seconds = time.monotonic() - begin
+    reference_run = subprocess.Popen(run_command(args.bin_dir, args.case, reference, sets, [], stage_cache),
+                                     stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    reference_seconds = None
+    for line in reference_run.stdout:
+        if line.startswith("fdcosim: run complete") and reference_seconds is None:
+            reference_seconds = time.monotonic() - begin
+    if reference_run.wait() != 0 or reference_seconds is None:
+        raise SystemExit("the run left alone failed")
     checkpoint_bytes = 0
     for manifest in complete_checkpoints(reference)[-1:]:
         with open(manifest) as f:
             parts = json.load(f)["parts"]
         checkpoint_bytes = sum(p["bytes"] for files in parts.values() for p in files)
-    print(f"run left alone: {reference_seconds:.1f} s with its stage reused; a checkpoint holds "
+    print(f"run left alone: its processes ran {reference_seconds:.1f} s (the stage reused); a checkpoint holds "
           f"{checkpoint_bytes / 1e6:.2f} MB")
 
     victims = []
@@ -273,7 +280,7 @@ def main():
               + ("equal" if not problems else "DIFFERS: " + "; ".join(problems[:3])), flush=True)
     print(f"{counted - failures} of {counted} trials equal to the run left alone")
     disk_problems = full_disk_trial(args, work, reference, sets, stage_cache) if args.full_disk else None
-    return 1 if failures or counted == 0 or disk_problems else 0
+    return 1 if failures or (counted == 0 and args.trials > 0) or disk_problems else 0
 
 
 if __name__ == "__main__":

@@ -72,6 +72,7 @@ struct Peer {
 struct PendingCheckpoint {
   std::filesystem::path folder;  // the .partial folder
   std::map<Role, std::vector<protocol::CheckpointFile>> parts;
+  std::map<Role, double> times;  // the time each solver holds at that step (its sum of dt)
   Clock::time_point asked;
 };
 
@@ -234,7 +235,7 @@ struct Coupler::Run {
     if (wanted) {
       last_checkpoint_decision = Clock::now();
       try {
-        pending_checkpoints[m] = {store->begin(m), {}, Clock::now()};
+        pending_checkpoints[m] = {store->begin(m), {}, {}, Clock::now()};
       } catch (const std::exception& error) {
         fail(std::string("checkpoint of step ") + std::to_string(m) + ": " + error.what());
       }
@@ -252,6 +253,7 @@ struct Coupler::Run {
     protocol::CheckpointPart part = protocol::parse_checkpoint_written(message);
     if (part.files.empty()) fail_peer(peer.role, "reported a checkpoint of step " + std::to_string(m) + " without files");
     it->second.parts[peer.role] = std::move(part.files);
+    it->second.times[peer.role] = message.header.time;
     if (it->second.parts.size() == 2) complete_checkpoint(m);
   }
 
@@ -269,9 +271,15 @@ struct Coupler::Run {
   void complete_checkpoint(std::uint64_t m) {
     PendingCheckpoint pending = std::move(pending_checkpoints.at(m));
     pending_checkpoints.erase(m);
+    // The solvers add up dt step by step, the time line multiplies: the
+    // times agree to round-off, and a resumed solver continues from the sum
+    // it stored, bit for bit.
+    if (pending.times.at(Role::fe) != pending.times.at(Role::dem))
+      fail("the solvers' checkpoints of step " + std::to_string(m) + " are at different times (fe " +
+           format_time(pending.times.at(Role::fe)) + " s, dem " + format_time(pending.times.at(Role::dem)) + " s)");
     CouplerCheckpoint state;
     state.step = m;
-    state.time = timeline->time_of(m);
+    state.time = pending.times.at(Role::fe);
     state.initial_dt = initial_dt;
     state.initial_n_steps = initial_n_steps;
     state.initial_subcycles = initial_subcycles;

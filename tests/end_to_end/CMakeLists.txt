@@ -19,6 +19,17 @@ add_test(NAME end_to_end.coupling_schemes
                  ${CMAKE_CURRENT_BINARY_DIR}/coupling_schemes_work)
 set_tests_properties(end_to_end.coupling_schemes PROPERTIES LABELS end_to_end TIMEOUT 600)
 
+# Coupled checkpoints: a run killed (SIGKILL) at a random moment in its
+# coupler, FE, DEM or launcher, then resumed with `fdcosim run --resume`,
+# ends with the same summary numbers and time series, bit for bit, as the
+# run left alone (tools/kill_and_resume.py; 4 trials here, one per victim,
+# and the full-disk trial; 20 in bench/checkpoint/README.md).
+add_test(NAME end_to_end.kill_and_resume
+         COMMAND ${FDCOSIM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/kill_and_resume.py
+                 ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_SOURCE_DIR}/pullout_tiny.toml
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/kill_and_resume_work --trials 4 --seed 7 --full-disk)
+set_tests_properties(end_to_end.kill_and_resume PROPERTIES LABELS end_to_end TIMEOUT 900)
+
 # The tiny case with the coupler, the FE and the DEM in three network
 # namespaces over tcp: bitwise the local run's results, and a clean stop of
 # every process when the DEM host's link is cut. Needs root (skipped otherwise).
