@@ -5,7 +5,9 @@ compare the resumed run's results with those of the same run left alone.
 
 For each trial the victim is the coupler, the FE, the DEM or the launcher
 (in turn, in an order shuffled by --seed), killed at a random time between
-its first complete checkpoint and 90 % of the run left alone's duration.
+its first complete checkpoint and 85 % of the time the run left alone's
+processes ran (a trial whose run ended before its kill is not counted, and
+another is made).
 After the kill every process of the run must be gone within 15 s (none left
 hanging), and the resume must end the run. The comparison, at the same
 thread count, is exact:
@@ -223,14 +225,18 @@ def main():
     print(f"run left alone: its processes ran {reference_seconds:.1f} s (the stage reused); a checkpoint holds "
           f"{checkpoint_bytes / 1e6:.2f} MB")
 
+    # Trials whose run ended before its kill are not counted; the next
+    # victims make up for them (at most three attempts per trial).
     victims = []
-    while len(victims) < args.trials:
+    while len(victims) < 3 * args.trials:
         block = ["coupler", "fe", "dem", "launcher"]
         rng.shuffle(block)
         victims += block
     print(f"{'trial':>5} {'victim':>8} {'killed at':>9} {'gone in':>7} {'resumed at':>10} {'resume':>7}  result")
     failures = counted = 0
-    for trial, victim in enumerate(victims[: args.trials]):
+    for trial, victim in enumerate(victims):
+        if counted == args.trials:
+            break
         out = os.path.join(work, f"trial-{trial:02d}")
         log = open(os.path.join(work, f"trial-{trial:02d}.log"), "w")
         started = time.monotonic()
@@ -239,7 +245,7 @@ def main():
         while not complete_checkpoints(out) and launcher.poll() is None:
             time.sleep(0.05)
         first_checkpoint = time.monotonic() - started
-        kill_at = rng.uniform(first_checkpoint, max(first_checkpoint, 0.9 * reference_seconds))
+        kill_at = rng.uniform(first_checkpoint, max(first_checkpoint, 0.85 * reference_seconds))
         while time.monotonic() - started < kill_at and launcher.poll() is None:
             time.sleep(0.01)
         if launcher.poll() is not None:
