@@ -2,24 +2,34 @@
 """The tiny pull-out (tests/end_to_end/pullout_tiny.toml) with the coupler,
 the FE and the DEM on three hosts: three network namespaces, each joined by
 a veth pair to a bridge in a fourth (the switch), addresses 10.77.0.1-3.
-Real executables only, over tcp://10.77.0.1:PORT.
+Real executables only, over tcp://10.77.0.1:PORT. An fdcosim-agent runs in
+the FE's and in the DEM's namespace; the whole run is one command in the
+coupler's namespace:
 
-1. The run across the namespaces, secured with CurveZMQ (keys from
-   fdcosim-coupler --keygen, [coupling.security] curve = true), gives
-   bitwise the results of the same case run locally over ipc by the
-   launcher (same build, same thread count: the DEM's threads = 1 and the
-   FE's single thread; the link carries the same numbers whatever the
-   transport or the encryption, so nothing may differ): the FE's pull-force
-   series (fe.h5 series/pull_force), its fe_summary.json but for wall-clock
-   entries, and the DEM's dem_interface.csv; the coupler refused nobody.
+    fdcosim run CASE --set 'placement.fe="agent://10.77.0.2:7100"'
+                     --set 'placement.dem="agent://10.77.0.3:7100"'
+                     --set coupling.endpoint=tcp://10.77.0.1:PORT
+
+1. That run, secured with CurveZMQ (keys from fdcosim-coupler --keygen,
+   [coupling.security] curve = true), with its packing stage made on the
+   DEM's host (a stage cache of its own), gives bitwise the results of the
+   same case run locally over ipc by the launcher (same build, same thread
+   count; the link carries the same numbers whatever the transport or the
+   encryption, so nothing may differ): the FE's pull-force series (fe.h5
+   series/pull_force), its fe_summary.json but for wall-clock entries, and
+   the DEM's dem_interface.csv, all in the run's results folder; the
+   coupler refused nobody.
 2. The DEM host's link is cut mid-run (ip link set VETH down on the
-   switch's side): every process must stop on its own, non-zero, the
-   coupler naming the participant it lost, within STOP_BOUND seconds of
-   the cut, the DEM naming the coupler it lost. The bound: ZeroMQ's heartbeat drops a silent peer after 3 s
-   (heartbeat_timeout, coupler.cpp and participant_link.cpp) and the
-   [coupling] timeout (5 s) stops a solver that hears nothing, so 8 s plus
-   2 s for the processes to write their output and exit. No process may be
-   left running.
+   switch's side): the launcher must stop, non-zero, naming the
+   participant the coupler lost and the host whose agent fell silent,
+   within STOP_BOUND seconds of the cut; the DEM on the cut-off host stops
+   on its own (no message from the coupler); no process of the run may be
+   left running. The bound: the agent link counts a host lost after 5 s of
+   silence, ZeroMQ's heartbeat drops a silent peer after 3 s
+   (heartbeat_timeout, coupler.cpp and participant_link.cpp), the
+   [coupling] timeout (5 s) stops a solver that hears nothing, and the
+   launcher gives the others 5 s to stop before SIGTERM: 10 s plus 2 s for
+   the processes to write their output and exit.
 
 Needs root (ip netns add); without it the test is skipped (exit 77) with
 the reason printed. The namespaces are removed whatever happens.
@@ -45,7 +55,10 @@ SWITCH = PREFIX + "sw"
 ENDPOINT = "tcp://%s:%d" % (HOSTS["coupler"], PORT)
 HEARTBEAT_TIMEOUT = 3.0  # s, ZMTP heartbeat_timeout of both sides
 COUPLING_TIMEOUT = 5.0   # s, [coupling] timeout (the case's default)
-STOP_BOUND = HEARTBEAT_TIMEOUT + COUPLING_TIMEOUT + 2.0
+AGENT_PORT = 7100
+AGENT_SILENCE = 5.0      # s, agent_wire.hpp agent_silence_limit
+LAUNCHER_GRACE = 5.0     # s, supervisor.cpp grace_after_failure
+STOP_BOUND = max(AGENT_SILENCE, HEARTBEAT_TIMEOUT) + LAUNCHER_GRACE + 2.0
 failures = []
 
 
@@ -94,57 +107,61 @@ def in_namespace(host, argv, log):
                             text=True)
 
 
-class Hosts:
-    """The three processes of one run, each in its namespace, logs in out/logs."""
+def processes_of(out):
+    """Programs of the live processes whose command line names `out`."""
+    found = []
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            with open("/proc/%s/cmdline" % pid, "rb") as f:
+                args = [a.decode(errors="replace") for a in f.read().split(b"\0")]
+        except OSError:
+            continue
+        if out in args and "fdcosim" in os.path.basename(args[0]):
+            found.append((int(pid), os.path.basename(args[0])))
+    return found
 
-    def __init__(self, bin_dir, case, out, stage):
-        self.out = out
-        os.makedirs(os.path.join(out, "logs"), exist_ok=True)
-        self.logs = {h: open(os.path.join(out, "logs", h + ".log"), "w") for h in HOSTS}
-        self.procs = {}
-        self.procs["coupler"] = in_namespace(
-            "coupler", [os.path.join(bin_dir, "fdcosim-coupler"), "--case", case, "--out", out, "--endpoint", ENDPOINT],
-            self.logs["coupler"])
-        self.wait_for("coupler", "@listening", 20.0)
-        for host, program in (("fe", "fdcosim-fe"), ("dem", "fdcosim-dem")):
-            self.procs[host] = in_namespace(host, [os.path.join(bin_dir, program), "--case", case, "--endpoint", ENDPOINT,
-                                                   "--out", out, "--stage-dir", "packing=" + stage], self.logs[host])
 
-    def log(self, host):
-        if not self.logs[host].closed:
-            self.logs[host].flush()
-        with open(os.path.join(self.out, "logs", host + ".log")) as f:
-            return f.read()
+class Agents:
+    """An fdcosim-agent in the FE's and in the DEM's namespace."""
 
-    def wait_for(self, host, text, seconds):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            if text in self.log(host):
-                return True
-            if self.procs[host].poll() is not None:
-                break
-            time.sleep(0.05)
-        raise RuntimeError("%s did not print %r within %g s:\n%s" % (host, text, seconds, self.log(host)[-2000:]))
+    def __init__(self, bin_dir, work):
+        self.logs = {h: open(os.path.join(work, "agent-%s.log" % h), "w") for h in ("fe", "dem")}
+        self.procs = {h: in_namespace(h, [os.path.join(bin_dir, "fdcosim-agent"), "--listen",
+                                          "tcp://%s:%d" % (HOSTS[h], AGENT_PORT)], self.logs[h])
+                      for h in ("fe", "dem")}
+        time.sleep(0.3)
 
-    def wait_all(self, seconds):
-        """Exit codes and exit times (s after the call); None for a process still running."""
-        begin = time.monotonic()
-        codes, times = {}, {}
-        while time.monotonic() - begin < seconds and len(codes) < len(self.procs):
-            for host, proc in self.procs.items():
-                if host not in codes and proc.poll() is not None:
-                    codes[host], times[host] = proc.returncode, time.monotonic() - begin
-            time.sleep(0.02)
-        return {h: codes.get(h) for h in self.procs}, times
+    def placement(self):
+        return ['placement.%s="agent://%s:%d"' % (h, HOSTS[h], AGENT_PORT) for h in ("fe", "dem")]
 
-    def kill_left(self):
-        left = [h for h, p in self.procs.items() if p.poll() is None]
-        for host in left:
-            self.procs[host].kill()
-            self.procs[host].wait()
+    def stop(self):
+        for proc in self.procs.values():
+            proc.terminate()
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
         for f in self.logs.values():
             f.close()
-        return left
+
+
+def launch(bin_dir, case, out, stage_cache, agents, extra=()):
+    """The one command, in the coupler's namespace; returns the launcher's process and its log path."""
+    os.makedirs(out, exist_ok=True)
+    log_path = os.path.join(os.path.dirname(out), os.path.basename(out) + "-launcher.log")
+    argv = [os.path.join(bin_dir, "fdcosim"), "run", case, "--out", out, "--stage-cache", stage_cache,
+            "--set", "coupling.endpoint=" + ENDPOINT, "--set", "coupling.trace=false"]
+    for s in list(agents.placement()) + list(extra):
+        argv += ["--set", s]
+    log = open(log_path, "w")
+    return in_namespace("coupler", argv, log), log_path
+
+
+def read(path):
+    with open(path) as f:
+        return f.read()
 
 
 def fe_results(out):
@@ -183,20 +200,25 @@ def secured_case(bin_dir, case, work):
     return secured
 
 
-def run_across_hosts(bin_dir, case, stage, work, reference):
+def run_across_hosts(bin_dir, case, work, reference, agents):
     """Returns the run's wall time, s."""
     out = os.path.join(work, "hosts")
-    hosts = Hosts(bin_dir, case, out, stage)
+    begin = time.monotonic()
+    launcher, log_path = launch(bin_dir, case, out, os.path.join(work, "stages-remote"), agents)
     try:
-        codes, times = hosts.wait_all(300.0)
-    finally:
-        left = hosts.kill_left()
-    check(not left, "the run across the namespaces ended by itself (left running: %s)" % left)
-    check(all(c == 0 for c in codes.values()), "every process exited 0: %s" % codes)
-    if any(c != 0 for c in codes.values()):
-        for host in HOSTS:
-            print("---- %s\n%s" % (host, hosts.log(host)[-1500:]))
+        code = launcher.wait(timeout=300)
+    except subprocess.TimeoutExpired:
+        launcher.kill()
+        code = None
+    seconds = time.monotonic() - begin
+    log = read(log_path)
+    check(code == 0, "the one command ran the case across the namespaces (exit %s)" % code)
+    if code != 0:
+        print(log[-3000:])
         return 0.0
+    check("stage packing: saved in" in log and "dem runs on the host of the agent tcp://%s" % HOSTS["dem"] in log,
+          "the packing stage was made on the DEM's host, and the DEM ran there")
+    check("fe runs on the host of the agent tcp://%s" % HOSTS["fe"] in log, "the FE ran on its host")
     pull, summary, interface = fe_results(out)
     ref_pull, ref_summary, ref_interface = reference
     check(pull.shape == ref_pull.shape and np.array_equal(pull, ref_pull),
@@ -204,35 +226,57 @@ def run_across_hosts(bin_dir, case, stage, work, reference):
           % len(pull))
     check(summary == ref_summary, "fe_summary.json equals the local run's (but for wall-clock entries)")
     check(interface == ref_interface, "dem_interface.csv equals the local run's byte for byte")
-    check("CurveZMQ on: 2 authorized client key(s)" in hosts.log("coupler"), "the coupler ran with CurveZMQ")
-    check("refused" not in hosts.log("coupler"), "the secured coupler refused no connection")
-    return max(times.values())
+    coupler_log = read(os.path.join(out, "logs", "coupler.log"))
+    check("CurveZMQ on: 2 authorized client key(s)" in coupler_log, "the coupler ran with CurveZMQ")
+    check("refused" not in coupler_log, "the secured coupler refused no connection")
+    check(os.path.exists(os.path.join(out, "report.md")), "the report was written on the launching host")
+    return seconds
 
 
-def cut_dem_link(bin_dir, case, stage, work, run_seconds):
+def cut_dem_link(bin_dir, case, work, agents):
     out = os.path.join(work, "cut")
-    hosts = Hosts(bin_dir, case, out, stage)
+    # Five times the simulated time, so that the cut falls well inside the coupled run.
+    launcher, log_path = launch(bin_dir, case, out, os.path.join(work, "stages-remote"), agents,
+                                ["coupling.end_time=0.2"])
     try:
-        hosts.wait_for("coupler", "@progress", 60.0)  # START sent: both solvers joined
-        time.sleep(0.2 * run_seconds)  # well inside the run (its wall time includes the start)
-        check(all(p.poll() is None for p in hosts.procs.values()), "all three processes run when the link is cut")
+        end = time.monotonic() + 60.0
+        while "@progress" not in read(os.path.join(out, "logs", "coupler.log")) if os.path.exists(
+                os.path.join(out, "logs", "coupler.log")) else True:
+            if time.monotonic() > end or launcher.poll() is not None:
+                break
+            time.sleep(0.05)
+        time.sleep(1.0)
+        running = launcher.poll() is None
+        check(running, "the run is going when the link is cut")
         ip("-n", SWITCH, "link", "set", veth("dem"), "down")
-        codes, times = hosts.wait_all(STOP_BOUND + 20.0)
+        cut = time.monotonic()
+        try:
+            code = launcher.wait(timeout=STOP_BOUND + 20.0)
+        except subprocess.TimeoutExpired:
+            code = None
+        stopped = time.monotonic() - cut
+        # The DEM on the cut-off host stops by itself (no message from the coupler).
+        while processes_of(out) and time.monotonic() - cut < STOP_BOUND + 10.0:
+            time.sleep(0.05)
+        left = processes_of(out)
     finally:
-        left = hosts.kill_left()
-    check(not left, "no process is left running after the DEM's link is cut (left: %s)" % left)
-    print("stop times after the cut: " + ", ".join("%s %.2f s (exit %s)" % (h, times.get(h, float("nan")), codes[h])
-                                                   for h in HOSTS))
-    for host in HOSTS:
-        check(codes[host] not in (None, 0), "%s exited non-zero (%s)" % (host, codes[host]))
-        check(times.get(host, 1e9) <= STOP_BOUND, "%s stopped within %.0f s of the cut (%.2f s)"
-              % (host, STOP_BOUND, times.get(host, float("nan"))))
-    coupler_log = hosts.log("coupler")
-    check("participant dem" in coupler_log, "the coupler names the participant it lost:\n    " +
-          next((l for l in coupler_log.splitlines() if "error" in l), "(no error line)"))
-    fe_log = hosts.log("fe")
-    check("participant dem" in fe_log, "the FE's message names the DEM (the coupler's stop passed on)")
-    check("no message from the coupler" in hosts.log("dem"), "the DEM's message names the coupler it lost")
+        if launcher.poll() is None:
+            launcher.kill()
+        for pid, _ in processes_of(out):
+            os.kill(pid, 9)
+    log = read(log_path)
+    print("the launcher stopped %.2f s after the cut (exit %s); every process of the run was gone %.2f s after it"
+          % (stopped, code, time.monotonic() - cut if not left else float("nan")))
+    check(code not in (None, 0), "the launcher exited non-zero (%s)" % code)
+    check(stopped <= STOP_BOUND, "the launcher stopped within %.0f s of the cut (%.2f s)" % (STOP_BOUND, stopped))
+    check(not left, "no process of the run is left running (left: %s)" % left)
+    check("participant dem" in log, "the launcher's message names the participant lost:\n    " +
+          next((l for l in log.splitlines() if "participant dem" in l), "(none)"))
+    check("tcp://%s:%d" % (HOSTS["dem"], AGENT_PORT) in log and "host was lost" in log,
+          "the launcher's message names the host whose agent fell silent:\n    " +
+          next((l for l in log.splitlines() if "host was lost" in l), "(none)"))
+    dem_log = read(os.path.join(out, "logs", "dem.log")) if os.path.exists(os.path.join(out, "logs", "dem.log")) else ""
+    print("the DEM's last line here: " + (dem_log.strip().splitlines() or ["(none)"])[-1][:200])
 
 
 def main():
@@ -249,12 +293,16 @@ def main():
     os.makedirs(work)
     local_out, resolved_case, stage = local_reference(bin_dir, os.path.abspath(case), work)
     reference = fe_results(local_out)
+    agents = None
     try:
         make_network()
-        run_seconds = run_across_hosts(bin_dir, secured_case(bin_dir, resolved_case, work), stage, work, reference)
+        agents = Agents(bin_dir, work)
+        run_seconds = run_across_hosts(bin_dir, secured_case(bin_dir, resolved_case, work), work, reference, agents)
         if run_seconds > 0:
-            cut_dem_link(bin_dir, resolved_case, stage, work, run_seconds)
+            cut_dem_link(bin_dir, resolved_case, work, agents)
     finally:
+        if agents:
+            agents.stop()
         remove_network()
     left = [ns for ns in ip("netns", "list").stdout.split() if ns.startswith(PREFIX)]
     check(not left, "the namespaces are removed (left: %s)" % left)
