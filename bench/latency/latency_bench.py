@@ -45,11 +45,11 @@ def wait_for_line(path, prefix, proc, seconds=30.0):
     sys.exit("%s did not print %s (see %s)" % (proc.args[0], prefix, path))
 
 
-def prepare(bin_dir, case, end_time, work):
+def prepare(bin_dir, case, end_time, work, stage_cache):
     """The packing stage and the case as run, made by the launcher."""
     out = os.path.join(work, "prepare")
     result = subprocess.run([os.path.join(bin_dir, "fdcosim"), "run", case, "--out", out, "--stage-cache",
-                             os.path.join(work, "stages"), "--set", "coupling.trace=false",
+                             stage_cache or os.path.join(work, "stages"), "--set", "coupling.trace=false",
                              "--set", "coupling.end_time=%g" % end_time], capture_output=True, text=True)
     if result.returncode != 0:
         sys.exit("the preparing run failed:\n" + result.stdout[-3000:] + result.stderr[-3000:])
@@ -107,12 +107,14 @@ def main():
     parser.add_argument("--delays", default="0.1,1,10", help="one-way delays, ms, comma-separated")
     parser.add_argument("--schemes", default="serial,parallel,pipelined")
     parser.add_argument("--curve", action="store_true", help="secure every link with CurveZMQ")
+    parser.add_argument("--stage-cache", help="the stage cache to make or reuse the packing in (default WORK/stages; "
+                                              "the paper-resolution case's takes half an hour to make)")
     parser.add_argument("--work", default="results/latency_bench")
     args = parser.parse_args()
     bin_dir = os.path.abspath(args.bin_dir)
     work = os.path.abspath(args.work)
     os.makedirs(work, exist_ok=True)
-    text, stage = prepare(bin_dir, os.path.abspath(args.case), args.end_time, work)
+    text, stage = prepare(bin_dir, os.path.abspath(args.case), args.end_time, work, args.stage_cache)
     security = ""
     if args.curve:
         keys = os.path.join(work, "keys")
