@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "fdcosim/launcher/agent.hpp"
 
@@ -19,7 +20,7 @@ std::atomic<int> stop{0};
 extern "C" void on_signal(int number) { stop = number; }
 
 const char* usage =
-    "usage: fdcosim-agent --listen tcp://ADDRESS:PORT\n"
+    "usage: fdcosim-agent --listen tcp://ADDRESS:PORT [--secret-key FILE --authorized-key FILE ...]\n"
     "\n"
     "Waits for `fdcosim run` on other hosts: starts the fdcosim programs of its own bin\n"
     "folder that they ask for (fdcosim-fe, fdcosim-dem, fdcosim-coupler: nothing else),\n"
@@ -30,7 +31,12 @@ const char* usage =
     "The case and the folders a solver reads must be at the same paths on this host as\n"
     "on the launching one (a shared file system, or the same checkout); the launcher\n"
     "sends the case file and the stage folders it names when they are missing here (an\n"
-    "agent creates missing files only, never overwrites one).\n";
+    "agent creates missing files only, never overwrites one).\n"
+    "\n"
+    "  --secret-key FILE      CurveZMQ: this agent's secret key (the secret key of the solver it\n"
+    "                         runs, e.g. keys/dem.secret of fdcosim-coupler --keygen)\n"
+    "  --authorized-key FILE  a launcher's public key it accepts (the case's coupler key,\n"
+    "                         keys/coupler.public); repeatable. Both or neither.\n";
 
 std::filesystem::path bin_dir(const char* argv0) {
   char path[PATH_MAX];
@@ -44,6 +50,8 @@ std::filesystem::path bin_dir(const char* argv0) {
 
 int main(int argc, char** argv) {
   fdcosim::launcher::AgentOptions options;
+  std::string secret_key;
+  std::vector<std::string> authorized;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -52,6 +60,10 @@ int main(int argc, char** argv) {
     }
     if (arg == "--listen" && i + 1 < argc) {
       options.listen = argv[++i];
+    } else if (arg == "--secret-key" && i + 1 < argc) {
+      secret_key = argv[++i];
+    } else if (arg == "--authorized-key" && i + 1 < argc) {
+      authorized.push_back(argv[++i]);
     } else {
       std::cerr << "fdcosim-agent: unknown argument " << arg << "\n" << usage;
       return 2;
@@ -59,6 +71,23 @@ int main(int argc, char** argv) {
   }
   if (options.listen.rfind("tcp://", 0) != 0) {
     std::cerr << "fdcosim-agent: error: --listen tcp://ADDRESS:PORT is required\n" << usage;
+    return 2;
+  }
+  if (secret_key.empty() != authorized.empty()) {
+    std::cerr << "fdcosim-agent: error: CurveZMQ needs both --secret-key and at least one --authorized-key\n";
+    return 2;
+  }
+  try {
+    if (!secret_key.empty()) {
+      fdcosim::protocol::require_curve("fdcosim-agent --secret-key");
+      fdcosim::protocol::ServerKeys keys;
+      keys.secret_key = fdcosim::protocol::read_key_file(secret_key, "--secret-key");
+      for (const std::string& file : authorized)
+        keys.authorized.push_back(fdcosim::protocol::read_key_file(file, "--authorized-key"));
+      options.curve = keys;
+    }
+  } catch (const std::exception& error) {
+    std::cerr << "fdcosim-agent: error: " << error.what() << std::endl;
     return 2;
   }
   options.bin_dir = bin_dir(argv[0]);

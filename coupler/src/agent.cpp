@@ -17,6 +17,7 @@
 #include <zmq_addon.hpp>
 
 #include "fdcosim/common/durable_file.hpp"
+#include "fdcosim/coupler/curve_guard.hpp"
 #include "fdcosim/launcher/agent_wire.hpp"
 #include "fdcosim/launcher/child_process.hpp"
 
@@ -50,18 +51,28 @@ class Agent {
       : options_(options), log_(options.log ? *options.log : std::cerr), socket_(context_, zmq::socket_type::router) {
     socket_.set(zmq::sockopt::router_mandatory, 1);
     socket_.set(zmq::sockopt::linger, 1000);
+    if (options.curve) guard_ = std::make_unique<coupler::CurveGuard>(context_, socket_, *options.curve);
     try {
       socket_.bind(options.listen);
     } catch (const zmq::error_t& error) {
       throw std::runtime_error("cannot bind " + options.listen + ": " + error.what());
     }
     log_ << "fdcosim-agent: listening on " << socket_.get(zmq::sockopt::last_endpoint) << ", running the fdcosim "
-         << "programs of " << options.bin_dir.string() << std::endl;
+         << "programs of " << options.bin_dir.string()
+         << (options.curve ? ", CurveZMQ on: " + std::to_string(options.curve->authorized.size()) +
+                                 " authorized launcher key(s)"
+                           : std::string(", no CurveZMQ: whoever reaches the port can start the solvers here"))
+         << std::endl;
   }
 
   int serve() {
     while (!(options_.stop && options_.stop->load())) {
       std::vector<zmq::pollitem_t> items{{socket_.handle(), 0, ZMQ_POLLIN, 0}};
+      if (guard_) {
+        items.push_back(guard_->zap_item());
+        items.push_back(guard_->monitor_item());
+      }
+      const std::size_t first_output = items.size();
       std::vector<std::pair<Job*, bool>> owners;
       for (auto& [id, client] : clients_)
         for (auto& [job_id, job] : client.jobs)
@@ -77,8 +88,11 @@ class Agent {
         if (error.num() != EINTR) throw;
         continue;
       }
-      for (std::size_t k = 1; k < items.size(); ++k)
-        if (items[k].revents & (ZMQ_POLLIN | ZMQ_POLLERR)) read_output(*owners[k - 1].first, owners[k - 1].second);
+      if (guard_ && (items[1].revents & ZMQ_POLLIN)) guard_->serve(log_);
+      if (guard_ && (items[2].revents & ZMQ_POLLIN)) guard_->read_monitor(log_);
+      for (std::size_t k = first_output; k < items.size(); ++k)
+        if (items[k].revents & (ZMQ_POLLIN | ZMQ_POLLERR))
+          read_output(*owners[k - first_output].first, owners[k - first_output].second);
       for (int n = 0; n < 64; ++n) {
         std::vector<zmq::message_t> parts;
         if (!zmq::recv_multipart(socket_, std::back_inserter(parts), zmq::recv_flags::dontwait)) break;
@@ -260,6 +274,7 @@ class Agent {
   std::ostream& log_;
   zmq::context_t context_{1};
   zmq::socket_t socket_;
+  std::unique_ptr<coupler::CurveGuard> guard_;
   std::map<std::string, Client> clients_;
 };
 

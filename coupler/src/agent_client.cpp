@@ -41,9 +41,14 @@ std::vector<std::pair<std::string, bool>> RemoteProcess::take_lines() {
   return lines;
 }
 
-AgentConnection::AgentConnection(std::string endpoint)
-    : endpoint_(std::move(endpoint)), socket_(context_, zmq::socket_type::dealer) {
+AgentConnection::AgentConnection(std::string endpoint, std::optional<protocol::ClientKeys> curve)
+    : endpoint_(std::move(endpoint)), socket_(context_, zmq::socket_type::dealer), curve_(curve.has_value()) {
   socket_.set(zmq::sockopt::linger, 1000);
+  if (curve) {
+    socket_.set(zmq::sockopt::curve_serverkey, curve->coupler_public_key);  // here: the agent's public key
+    socket_.set(zmq::sockopt::curve_publickey, curve->public_key);
+    socket_.set(zmq::sockopt::curve_secretkey, curve->secret_key);
+  }
   socket_.connect(endpoint_);
   last_heard_ = last_ping_ = Clock::now();
 }
@@ -118,7 +123,21 @@ std::vector<std::string> AgentConnection::wait_for(const std::string& kind, cons
   }
   throw std::runtime_error("no fdcosim-agent answers at " + endpoint_ + " (waited " +
                            std::to_string(static_cast<int>(seconds)) +
-                           " s): start one on that host with `fdcosim-agent --listen " + endpoint_ + "`");
+                           " s): start one on that host with `fdcosim-agent --listen " + endpoint_ + "`" +
+                           (curve_ ? " and, as the case has [coupling.security] curve = true, --secret-key that "
+                                     "solver's secret key and --authorized-key the coupler's public key"
+                                   : ""));
+}
+
+bool AgentConnection::answers(double seconds) {
+  send({"ping"});
+  const auto begin = Clock::now();
+  while (seconds_since(begin) < seconds)
+    if (const auto frames = receive(std::chrono::milliseconds(50))) {
+      if ((*frames)[0] == "pong") return true;
+      dispatch(*frames);
+    }
+  return false;
 }
 
 RemoteProcess& AgentConnection::start(const std::vector<std::string>& argv, const std::string& name) {

@@ -82,7 +82,7 @@ class Supervisor {
     const bool coupled = settings.has(Role::fe) && settings.has(Role::dem);
     const coupler::CouplingSettings coupling = coupler::read_coupling_settings(root, coupled);
     placement_ = read_placement(root, coupling, coupled);
-    protocol::read_security_settings(file);  // validated here; each process loads its own keys
+    security_ = protocol::read_security_settings(file);  // validated here; each process loads its own keys
     coupler::validate_top_level(root);
     if (settings.participants.empty()) throw std::runtime_error(file.file().string() + ": case.participants is empty");
     out_ = plan_.out ? *plan_.out : options_.out ? *options_.out : settings.output_dir;
@@ -140,7 +140,7 @@ class Supervisor {
     if (placement.kind == Placement::Kind::manual && plan_.stage) placement = Placement{};
     if (placement.kind == Placement::Kind::agent) {
       auto& agent = agents_[placement.agent_endpoint];
-      if (!agent) agent = std::make_unique<AgentConnection>(placement.agent_endpoint);
+      if (!agent) agent = std::make_unique<AgentConnection>(placement.agent_endpoint, agent_keys(*role));
       // What the solver reads there: the case file and the stage folders, at the same paths.
       agent->put(std::filesystem::path(case_arg_).parent_path(), std::filesystem::path(case_arg_).parent_path(),
                  std::filesystem::path(case_arg_).filename());
@@ -166,6 +166,20 @@ class Supervisor {
       w->owned = std::move(child);
     }
     watched_.push_back(std::move(w));
+  }
+
+  /// With [coupling.security] curve = true the agent link is CurveZMQ too:
+  /// the launcher, beside the coupler, uses the coupler's key pair, and the
+  /// agent of a solver's host the solver's (coupler/README.md, "Placement").
+  std::optional<protocol::ClientKeys> agent_keys(Role role) const {
+    if (!security_.curve) return std::nullopt;
+    protocol::ClientKeys keys;
+    const bool fe = role == Role::fe;
+    keys.coupler_public_key = protocol::read_key_file(fe ? security_.fe_public_key : security_.dem_public_key,
+                                                      fe ? "fe_public_key" : "dem_public_key");
+    keys.public_key = protocol::read_key_file(security_.coupler_public_key, "coupler_public_key");
+    keys.secret_key = protocol::read_key_file(security_.coupler_secret_key, "coupler_secret_key");
+    return keys;
   }
 
   /// The results a remote solver wrote on its host, copied into out_ here.
@@ -359,6 +373,7 @@ class Supervisor {
   std::string endpoint_;
   pid_t group_ = 0;
   PlacementSettings placement_;
+  protocol::SecuritySettings security_;
   std::map<std::string, std::unique_ptr<AgentConnection>> agents_;
   bool live_ = false;
   bool progress_shown_ = false;

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -30,8 +31,10 @@ using Clock = std::chrono::steady_clock;
 /// An agent serving in a thread of the test on 127.0.0.1:port.
 class LiveAgent {
  public:
-  explicit LiveAgent(int port) : endpoint_("tcp://127.0.0.1:" + std::to_string(port)) {
+  explicit LiveAgent(int port, std::optional<protocol::ServerKeys> curve = std::nullopt)
+      : endpoint_("tcp://127.0.0.1:" + std::to_string(port)) {
     options_.listen = endpoint_;
+    options_.curve = std::move(curve);
     options_.bin_dir = fs::path(FDCOSIM_LAUNCHER).parent_path();
     options_.stop = &stop_;
     options_.log = &log_;
@@ -150,6 +153,33 @@ TEST(Agent, ASilentAgentsProcessesAreLostWithinTheSilenceLimit) {
   EXPECT_LT(seconds, agent_silence_limit + 1.0);
   EXPECT_NE(last.describe_exit().find("its host was lost"), std::string::npos) << last.describe_exit();
   fs::remove_all(folder);
+}
+
+// With CurveZMQ the agent talks only to a launcher holding an authorized
+// key (the case's coupler key pair) that knows the agent's public key (the
+// key of the solver it runs): a plain launcher or one with another key gets
+// no answer at all, the handshake never completing.
+TEST(Agent, WithCurveOnlyAnAuthorizedLauncherIsAnswered) {
+  const fs::path keys = fs::temp_directory_path() / ("fdcosim-agent-keys-" + std::to_string(::getpid()));
+  fs::remove_all(keys);
+  protocol::make_key_set(keys);
+  protocol::ServerKeys server;
+  server.secret_key = protocol::read_key_file(keys / "dem.secret", "dem secret");
+  server.authorized.push_back(protocol::read_key_file(keys / "coupler.public", "coupler public"));
+  LiveAgent live(free_port() + 4, server);
+  const auto key = [&](const char* name) { return protocol::read_key_file(keys / name, name); };
+  AgentConnection authorized(live.endpoint(),
+                             protocol::ClientKeys{key("dem.public"), key("coupler.public"), key("coupler.secret")});
+  EXPECT_TRUE(authorized.answers(5.0));
+  RemoteProcess& process = authorized.start({"fdcosim-dem", "--help"}, "fdcosim-dem");
+  std::vector<std::string> lines;
+  EXPECT_EQ(wait_for_exit(authorized, process, lines, 20.0), 0);
+  AgentConnection plain(live.endpoint());
+  EXPECT_FALSE(plain.answers(1.0)) << "a launcher without CurveZMQ was answered";
+  AgentConnection stranger(live.endpoint(),
+                           protocol::ClientKeys{key("dem.public"), key("fe.public"), key("fe.secret")});
+  EXPECT_FALSE(stranger.answers(1.0)) << "a launcher with a key not authorized was answered";
+  fs::remove_all(keys);
 }
 
 }  // namespace

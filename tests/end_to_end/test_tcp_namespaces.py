@@ -11,7 +11,7 @@ coupler's namespace:
                      --set coupling.endpoint=tcp://10.77.0.1:PORT
 
 1. That run, secured with CurveZMQ (keys from fdcosim-coupler --keygen,
-   [coupling.security] curve = true), with its packing stage made on the
+   [coupling.security] curve = true; the agents' links too), with its packing stage made on the
    DEM's host (a stage cache of its own), gives bitwise the results of the
    same case run locally over ipc by the launcher (same build, same thread
    count; the link carries the same numbers whatever the transport or the
@@ -124,12 +124,15 @@ def processes_of(out):
 
 
 class Agents:
-    """An fdcosim-agent in the FE's and in the DEM's namespace."""
+    """An fdcosim-agent in the FE's and in the DEM's namespace, with CurveZMQ:
+    each with its solver's secret key, accepting the coupler's public key."""
 
-    def __init__(self, bin_dir, work):
+    def __init__(self, bin_dir, work, keys):
         self.logs = {h: open(os.path.join(work, "agent-%s.log" % h), "w") for h in ("fe", "dem")}
         self.procs = {h: in_namespace(h, [os.path.join(bin_dir, "fdcosim-agent"), "--listen",
-                                          "tcp://%s:%d" % (HOSTS[h], AGENT_PORT)], self.logs[h])
+                                          "tcp://%s:%d" % (HOSTS[h], AGENT_PORT),
+                                          "--secret-key", os.path.join(keys, h + ".secret"),
+                                          "--authorized-key", os.path.join(keys, "coupler.public")], self.logs[h])
                       for h in ("fe", "dem")}
         time.sleep(0.3)
 
@@ -230,6 +233,9 @@ def run_across_hosts(bin_dir, case, work, reference, agents):
     check("CurveZMQ on: 2 authorized client key(s)" in coupler_log, "the coupler ran with CurveZMQ")
     check("refused" not in coupler_log, "the secured coupler refused no connection")
     check(os.path.exists(os.path.join(out, "report.md")), "the report was written on the launching host")
+    for host, f in agents.logs.items():
+        f.flush()
+        check("CurveZMQ on: 1 authorized launcher key(s)" in read(f.name), "the %s's agent ran with CurveZMQ" % host)
     return seconds
 
 
@@ -296,10 +302,11 @@ def main():
     agents = None
     try:
         make_network()
-        agents = Agents(bin_dir, work)
-        run_seconds = run_across_hosts(bin_dir, secured_case(bin_dir, resolved_case, work), work, reference, agents)
+        secured = secured_case(bin_dir, resolved_case, work)
+        agents = Agents(bin_dir, work, os.path.join(work, "keys"))
+        run_seconds = run_across_hosts(bin_dir, secured, work, reference, agents)
         if run_seconds > 0:
-            cut_dem_link(bin_dir, resolved_case, work, agents)
+            cut_dem_link(bin_dir, secured, work, agents)
     finally:
         if agents:
             agents.stop()

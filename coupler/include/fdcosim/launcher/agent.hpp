@@ -9,7 +9,10 @@
 #include <atomic>
 #include <filesystem>
 #include <iosfwd>
+#include <optional>
 #include <string>
+
+#include "fdcosim/protocol/link_security.hpp"
 
 namespace fdcosim::launcher {
 
@@ -18,6 +21,9 @@ struct AgentOptions {
   std::filesystem::path bin_dir;           ///< where its fdcosim programs are
   const std::atomic<int>* stop = nullptr;  ///< set by a signal: stop every process and return
   std::ostream* log = nullptr;             ///< one line per connection, process, refusal
+  /// CurveZMQ: this agent's secret key and the launchers' public keys it
+  /// accepts (a launcher uses its case's coupler key pair); none: plain.
+  std::optional<protocol::ServerKeys> curve;
 };
 
 /// Serves until `stop` is set. Returns 0, or throws std::runtime_error when

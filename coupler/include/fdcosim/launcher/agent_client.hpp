@@ -16,6 +16,7 @@
 #include <zmq.hpp>
 
 #include "fdcosim/launcher/launched_process.hpp"
+#include "fdcosim/protocol/link_security.hpp"
 
 namespace fdcosim::launcher {
 
@@ -42,8 +43,10 @@ class RemoteProcess final : public LaunchedProcess {
 
 class AgentConnection {
  public:
-  /// `endpoint`: tcp://HOST:PORT of an fdcosim-agent. Nothing is sent yet.
-  explicit AgentConnection(std::string endpoint);
+  /// `endpoint`: tcp://HOST:PORT of an fdcosim-agent; `curve`: this
+  /// launcher's key pair and the agent's public key (none: plain). Nothing
+  /// is sent yet.
+  explicit AgentConnection(std::string endpoint, std::optional<protocol::ClientKeys> curve = std::nullopt);
   const std::string& endpoint() const { return endpoint_; }
 
   /// Runs `argv` (a program name of the agent's bin folder, then its
@@ -63,6 +66,9 @@ class AgentConnection {
   std::size_t put(const std::filesystem::path& local_folder, const std::filesystem::path& remote_folder,
                   const std::filesystem::path& only = {});
   bool lost() const { return lost_; }
+  /// Whether the agent answers a ping within `seconds` (a wrong or missing
+  /// CurveZMQ key never completes the handshake: no answer).
+  bool answers(double seconds);
 
  private:
   friend class RemoteProcess;
@@ -79,6 +85,7 @@ class AgentConnection {
   std::chrono::steady_clock::time_point last_heard_, last_ping_;
   std::size_t next_id_ = 1;
   bool lost_ = false;
+  bool curve_ = false;
 };
 
 }  // namespace fdcosim::launcher
