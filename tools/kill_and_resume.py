@@ -178,6 +178,8 @@ def full_disk_trial(args, work, reference, sets, stage_cache):
         print(f"full disk: stopped with status {launcher.returncode}: {stop_line.strip()[:160]}")
         print("full disk: " + ("resumed after freeing space, equal to the run left alone" if not problems
                                else "PROBLEMS: " + "; ".join(problems[:3])))
+        if problems:
+            print("full disk: the run's last lines:\n    " + "\n    ".join(output.strip().splitlines()[-12:]))
         return problems
     finally:
         subprocess.run(["umount", disk], capture_output=True)

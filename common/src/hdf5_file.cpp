@@ -3,6 +3,8 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <type_traits>
 
 namespace fdcosim::common {
@@ -29,9 +31,15 @@ class Handle {
 };
 
 // HDF5 prints its own error stack by default; the messages thrown here say
-// what failed, so the stack is silenced once.
+// what failed, so the stack is silenced once. And HDF5's exit handler is
+// turned off before the library's first use: after a write fails (a full
+// disk) the file cannot be closed, stays in HDF5's table, and the exit
+// handler's second try to close it crashes in HDF5 1.10 (H5F__close_cb), so
+// that a process which reported the full disk cleanly would die of SIGSEGV.
+// Every file is closed by its Hdf5File; the system frees the rest at exit.
 void silence_hdf5_errors() {
   static const bool silenced = [] {
+    H5dont_atexit();
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     return true;
   }();
@@ -181,7 +189,15 @@ Hdf5File::~Hdf5File() {
   if (id_ >= 0) H5Fclose(id_);
 }
 
-void Hdf5File::fail(const std::string& what) const { throw Hdf5Error(path_.string() + ": " + what); }
+void Hdf5File::fail(const std::string& what) const {
+  // HDF5's own messages do not say why the file system refused; the errno
+  // of its failed read or write does. Only the reasons a disk gives are
+  // named (an older errno, from a probe that was expected to fail, would mislead).
+  const int error = errno;
+  const bool from_the_disk = error == ENOSPC || error == EDQUOT || error == EIO || error == EROFS ||
+                             error == EACCES || error == EFBIG;
+  throw Hdf5Error(path_.string() + ": " + what + (from_the_disk ? std::string(": ") + std::strerror(error) : ""));
+}
 
 bool Hdf5File::exists(const std::string& object) const {
   // Walk the path one link at a time: H5Lexists fails on missing parents.

@@ -44,6 +44,18 @@ void gather_interface(const PipeModel& model, const ExplicitSolver& solver, std:
     }
 }
 
+// What a stopped or failed run has computed goes into its results, if the
+// disk lets it: an error here (a full disk, the cause of the stop perhaps)
+// is said, and the stop's own reason is what the process ends with.
+void finish_after_failure(PipeSimulation& simulation, RunRecorder& recorder, const std::string& label) {
+  try {
+    simulation.complete_step();
+    recorder.finish(label);
+  } catch (const std::exception& error) {
+    std::cerr << "fdcosim-fe: error: the results could not be completed: " << error.what() << "\n";
+  }
+}
+
 }  // namespace
 
 int run_coupled(const std::filesystem::path& case_path, const std::string& endpoint,
@@ -129,14 +141,12 @@ int run_coupled(const std::filesystem::path& case_path, const std::string& endpo
     recorder.record();
     link.send_done(link.n_steps(), t);
   } catch (const protocol::PeerStopped& stopped) {
-    simulation.complete_step();
-    recorder.finish("stopped by the coupler at step " + std::to_string(n));
     std::cerr << "fdcosim-fe: error: " << stopped.what() << "\n";
+    finish_after_failure(simulation, recorder, "stopped by the coupler at step " + std::to_string(n));
     return 1;
   } catch (const std::exception& error) {
     link.send_error(error.what());
-    simulation.complete_step();
-    recorder.finish("failed at step " + std::to_string(n));
+    finish_after_failure(simulation, recorder, "failed at step " + std::to_string(n));
     throw;
   }
   recorder.finish("end of run");
