@@ -2,17 +2,15 @@
 // another host places here ([placement] fe / dem = "agent://HOST:PORT";
 // coupler/README.md, "Placement").
 #include <signal.h>
-#include <unistd.h>
 
 #include <atomic>
-#include <climits>
-#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "fdcosim/launcher/agent.hpp"
+#include "fdcosim/launcher/programs.hpp"
 
 namespace {
 
@@ -37,14 +35,6 @@ const char* usage =
     "                         runs, e.g. keys/dem.secret of fdcosim-coupler --keygen)\n"
     "  --authorized-key FILE  a launcher's public key it accepts (the case's coupler key,\n"
     "                         keys/coupler.public); repeatable. Both or neither.\n";
-
-std::filesystem::path bin_dir(const char* argv0) {
-  char path[PATH_MAX];
-  const ssize_t n = ::readlink("/proc/self/exe", path, sizeof path - 1);
-  if (n <= 0) return std::filesystem::absolute(argv0).parent_path();
-  path[n] = '\0';
-  return std::filesystem::path(path).parent_path();
-}
 
 }  // namespace
 
@@ -90,7 +80,7 @@ int main(int argc, char** argv) {
     std::cerr << "fdcosim-agent: error: " << error.what() << std::endl;
     return 2;
   }
-  options.bin_dir = bin_dir(argv[0]);
+  options.bin_dir = fdcosim::launcher::running_program_folder(argv[0]);
   options.stop = &stop;
   options.log = &std::cout;
   struct sigaction action {};

@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <climits>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -12,6 +11,7 @@
 #include <vector>
 
 #include "fdcosim/launcher/commands.hpp"
+#include "fdcosim/launcher/programs.hpp"
 
 namespace {
 
@@ -62,16 +62,6 @@ const char* usage =
     "         A stage is redone only if an override changes one of its keyed_on sections.\n"
     "           fdcosim run cases/pullout_quick --set fe.material.law=kondner --out results/kondner\n";
 
-/// The folder this program was started from: the solvers live beside it.
-std::filesystem::path bin_dir(const char* argv0) {
-  if (std::strchr(argv0, '/')) return std::filesystem::absolute(argv0).lexically_normal().parent_path();
-  char path[PATH_MAX];
-  const ssize_t n = ::readlink("/proc/self/exe", path, sizeof path - 1);
-  if (n <= 0) return std::filesystem::current_path();
-  path[n] = '\0';
-  return std::filesystem::path(path).parent_path();
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -87,11 +77,11 @@ int main(int argc, char** argv) {
     }
     if (command == "calibrate") {
       // One program per job: tools/calibrate_interface.py for a pull-out, fdcosim-calibrate for a triaxial case.
-      return fdcosim::launcher::run_calibration(bin_dir(argv[0]), std::vector<std::string>(argv + 2, argv + argc));
+      return fdcosim::launcher::run_calibration(fdcosim::launcher::running_program_folder(argv[0]), std::vector<std::string>(argv + 2, argv + argc));
     }
     if (command == "study") {
       // One program per job: the study runner is tools/study.py.
-      return fdcosim::launcher::run_study(bin_dir(argv[0]), std::vector<std::string>(argv + 2, argv + argc));
+      return fdcosim::launcher::run_study(fdcosim::launcher::running_program_folder(argv[0]), std::vector<std::string>(argv + 2, argv + argc));
     }
     if ((command != "run" && command != "check") || argc < 3) {
       std::cerr << usage;
@@ -99,7 +89,7 @@ int main(int argc, char** argv) {
     }
     fdcosim::launcher::RunOptions options;
     options.case_path = argv[2];
-    options.bin_dir = bin_dir(argv[0]);
+    options.bin_dir = fdcosim::launcher::running_program_folder(argv[0]);
     for (int i = 3; i < argc; ++i) {
       const std::string arg = argv[i];
       if (arg == "--out" && i + 1 < argc && command == "run") {

@@ -73,14 +73,19 @@ class Agent {
         items.push_back(guard_->monitor_item());
       }
       const std::size_t first_output = items.size();
-      std::vector<std::pair<Job*, bool>> owners;
+      struct Owner {
+        Client* client;
+        Job* job;
+        bool is_error;
+      };
+      std::vector<Owner> owners;
       for (auto& [id, client] : clients_)
         for (auto& [job_id, job] : client.jobs)
           for (bool is_error : {false, true}) {
             const int fd = is_error ? job.child->stderr_fd() : job.child->stdout_fd();
             if (fd < 0) continue;
             items.push_back({nullptr, fd, ZMQ_POLLIN, 0});
-            owners.emplace_back(&job, is_error);
+            owners.push_back({&client, &job, is_error});
           }
       try {
         zmq::poll(items.data(), items.size(), std::chrono::milliseconds(100));
@@ -92,7 +97,8 @@ class Agent {
       if (guard_ && (items[2].revents & ZMQ_POLLIN)) guard_->read_monitor(log_);
       for (std::size_t k = first_output; k < items.size(); ++k)
         if (items[k].revents & (ZMQ_POLLIN | ZMQ_POLLERR))
-          read_output(*owners[k - first_output].first, owners[k - first_output].second);
+          read_output(*owners[k - first_output].client, *owners[k - first_output].job,
+                      owners[k - first_output].is_error);
       for (int n = 0; n < 64; ++n) {
         std::vector<zmq::message_t> parts;
         if (!zmq::recv_multipart(socket_, std::back_inserter(parts), zmq::recv_flags::dontwait)) break;
@@ -184,10 +190,8 @@ class Agent {
     client.jobs.emplace(id, std::move(job));
   }
 
-  void read_output(Job& job, bool is_error) {
-    Client* client = nullptr;
-    for (auto& [rid, c] : clients_)
-      if (c.jobs.count(job.id) && &c.jobs.at(job.id) == &job) client = &c;
+  void read_output(Client& owner, Job& job, bool is_error) {
+    Client* client = &owner;
     char buffer[65536];
     const int fd = is_error ? job.child->stderr_fd() : job.child->stdout_fd();
     const ssize_t n = ::read(fd, buffer, sizeof buffer);
