@@ -17,7 +17,7 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 option(FDCOSIM_OPENMP "Parallelise the DEM hot loops with OpenMP" ON)
-option(FDCOSIM_MPI "Reserved: MPI-distributed runs (not used by any solver yet)" OFF)
+option(FDCOSIM_MPI "Distributed DEM runs (MPI domain decomposition, Open MPI)" ON)
 option(FDCOSIM_SANITIZED_TESTS "Build the protocol fuzz test with AddressSanitizer/UBSan" ON)
 option(FDCOSIM_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
 
@@ -49,7 +49,7 @@ if(FDCOSIM_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()
 if(FDCOSIM_MPI)
-  find_package(MPI REQUIRED)
+  find_package(MPI REQUIRED COMPONENTS C)  # the DEM's domain decomposition (dem_solver/README.md)
 endif()
 
 enable_testing()

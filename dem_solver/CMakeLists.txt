@@ -28,6 +28,11 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(src/engine/simulation.cpp PROPERTIES COMPILE_OPTIONS
                               "-fno-math-errno;-fno-trapping-math")
 endif()
+# MPI likewise: only src/engine/communicator.cpp includes mpi.h.
+if(FDCOSIM_MPI)
+  target_link_libraries(fdcosim_dem PRIVATE MPI::MPI_C)
+  target_compile_definitions(fdcosim_dem PRIVATE FDCOSIM_HAVE_MPI=1)
+endif()
 # OpenMP is the build's choice: no public header uses it.
 if(FDCOSIM_OPENMP)
   target_link_libraries(fdcosim_dem PRIVATE OpenMP::OpenMP_CXX)

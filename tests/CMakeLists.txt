@@ -11,7 +11,7 @@ endfunction()
 # (cmake/fdcosim_build_options.cmake).
 add_compile_options(${FDCOSIM_BUILD_OPTIONS})
 
-foreach(dir common case protocol coupler launcher dem fe end_to_end study calibrate packaging docs)
+foreach(dir common case protocol coupler launcher dem dem_mpi fe end_to_end study calibrate packaging docs)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -5,6 +5,8 @@
 
 #include <fdcosim/dem/scenes/anchor_scene.hpp>
 #include <fdcosim/dem/io/particle_io.hpp>
+#include <fdcosim/dem/engine/communicator.hpp>
+#include <fdcosim/dem/engine/domain_decomposition.hpp>
 #include <fdcosim/dem/engine/planar_wall.hpp>
 
 #include <chrono>
@@ -54,30 +56,65 @@ int run_bench(const std::vector<std::string>& args) {
   options.threads = static_cast<int>(threads);
   const Packing packing = read_packing_text(packing_path);
   auto sim = make_anchor_scene(packing, options);
+  // Under an MPI launcher the box is cut into the ranks' subdomains (one
+  // rank included: the distributed code path, against the plain run).
+  Communicator& world = Communicator::world();
+  const bool distributed = launched_by_mpi() && mpi_built();
+  if (distributed) {
+    const Vec3 lower(packing.box->lower[0], packing.box->lower[1], packing.box->lower[2]);
+    const Vec3 upper(packing.box->upper[0], packing.box->upper[1], packing.box->upper[2]);
+    sim->distribute(std::make_unique<DomainDecomposition>(world, lower, upper));
+  }
   sim->run(warmup);
-  const std::size_t contacts = sim->n_contacts();
+  const std::uint64_t contacts = [&] {
+    const auto s = sim->contact_statistics();
+    return s.pair_contacts + s.boundary_contacts;
+  }();
   const std::int64_t rebuilds_before = sim->n_rebuilds();
+  const DecompositionTraffic traffic_before = distributed ? sim->decomposition()->traffic() : DecompositionTraffic{};
+  world.barrier();
   const auto start = std::chrono::steady_clock::now();
   const std::clock_t cpu_start = std::clock();
   sim->run(steps);
+  world.barrier();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  // CPU time of all threads: on a shared machine it shows the cost when the
-  // wall time is inflated by other processes
-  const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-  const double n = static_cast<double>(sim->particles().size());
-  double floor_force = 0.0;
+  // CPU time of all threads (of all ranks): on a shared machine it shows the
+  // cost when the wall time is inflated by other processes
+  const double cpu_seconds = world.sum(static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
+  const std::uint64_t n_total = sim->n_particles_total();
+  const double n = static_cast<double>(n_total);
+  double floor_force = 0.0;  // the ranks' sum (every rank holds it after the step)
   for (std::size_t b = 0; b < sim->n_boundaries(); ++b)
     if (sim->boundary(b).name() == "z_min") floor_force = -sim->boundary(b).force().z();
+  const Simulation::ContactStatistics statistics = sim->contact_statistics();
+  const std::uint64_t memory = sim->memory_bytes_total();
+  // halo figures per step and rank (sums over the ranks / ranks / steps)
+  double halo[4] = {0.0, 0.0, 0.0, 0.0};
+  double imbalance = 1.0;
+  if (distributed) {
+    const DecompositionTraffic& t = sim->decomposition()->traffic();
+    halo[0] = static_cast<double>(t.halo.bytes - traffic_before.halo.bytes);
+    halo[1] = static_cast<double>(t.halo.messages - traffic_before.halo.messages);
+    halo[2] = static_cast<double>(sim->decomposition()->n_ghosts());
+    halo[3] = static_cast<double>(t.ghosts.bytes + t.migration.bytes - traffic_before.ghosts.bytes -
+                                  traffic_before.migration.bytes);
+    world.sum(halo, 4);
+    imbalance = sim->decomposition()->imbalance();
+  }
+  if (world.rank() != 0) return 0;
+  const double per = 1.0 / (static_cast<double>(world.size()) * static_cast<double>(steps));
   std::printf(
-      "fdcosim-dem threads=%d particles=%zu contacts=%zu steps=%ld seconds=%.3f dt=%.4e "
-      "rebuilds=%lld memory_per_particle=%.0f contacts_end=%zu mean_overlap=%.4e "
-      "floor_force=%.4e unbalanced=%.3e cpu_seconds=%.3f particle_steps_per_s=%.4e\n",
-      sim->threads(), sim->particles().size(), contacts, steps, seconds, sim->timestep(),
-      static_cast<long long>(sim->n_rebuilds() - rebuilds_before),
-      static_cast<double>(sim->memory_bytes()) / n, sim->n_contacts(), sim->mean_pair_overlap(),
-      floor_force, sim->unbalanced_force_ratio(), cpu_seconds,
-      n * static_cast<double>(steps) / seconds);
+      "fdcosim-dem ranks=%d threads=%d particles=%llu contacts=%llu steps=%ld seconds=%.3f dt=%.4e "
+      "rebuilds=%lld memory_per_particle=%.0f contacts_end=%llu mean_overlap=%.4e "
+      "floor_force=%.4e unbalanced=%.3e cpu_seconds=%.3f halo_bytes_per_step=%.0f halo_messages_per_step=%.2f "
+      "ghosts=%.0f rebuild_bytes_per_step=%.0f imbalance=%.3f particle_steps_per_s=%.4e\n",
+      world.size(), sim->threads(), static_cast<unsigned long long>(n_total),
+      static_cast<unsigned long long>(contacts), steps, seconds, sim->timestep(),
+      static_cast<long long>(sim->n_rebuilds() - rebuilds_before), static_cast<double>(memory) / n,
+      static_cast<unsigned long long>(statistics.pair_contacts + statistics.boundary_contacts),
+      statistics.mean_pair_overlap, floor_force, statistics.unbalanced_force_ratio, cpu_seconds, halo[0] * per,
+      halo[1] * per, halo[2], halo[3] * per, imbalance, n * static_cast<double>(steps) / seconds);
   return 0;
 }
 

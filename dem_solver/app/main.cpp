@@ -3,9 +3,11 @@
 #include "case_modes.hpp"
 #include "modes.hpp"
 #include "fdcosim/dem/scenes/scene.hpp"
+#include "fdcosim/dem/engine/communicator.hpp"
 
 #include <exception>
 #include <iostream>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -51,7 +53,16 @@ void print_help() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::unique_ptr<fdcosim::dem::MpiSession> mpi;
+  try {
+    mpi = std::make_unique<fdcosim::dem::MpiSession>(argc, argv);  // MPI_Init under mpirun only
+  } catch (const std::exception& e) {
+    std::cerr << "fdcosim-dem: error: " << e.what() << "\n";
+    return 1;
+  }
   const std::vector<std::string> args(argv + 1, argv + argc);
+  const int rank = fdcosim::dem::Communicator::world().rank();
+  const int n_ranks = fdcosim::dem::Communicator::world().size();
   try {
     if (args.empty() || args[0] == "--help" || args[0] == "-h") {
       print_help();
@@ -70,8 +81,14 @@ int main(int argc, char** argv) {
     if (args[0] == "--case" || args[0] == "--check") return fdcosim::dem::app::run_case(args);
     std::cerr << "fdcosim-dem: unknown mode '" << args[0] << "' (see --help)\n";
     return 2;
+  } catch (const fdcosim::dem::CollectiveError& e) {
+    // every rank stopped here with this message: said once, the ranks end together
+    if (rank == 0) std::cerr << "fdcosim-dem: error: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "fdcosim-dem: error: " << e.what() << "\n";
+    std::cerr << "fdcosim-dem: error: " << (n_ranks > 1 ? "rank " + std::to_string(rank) + ": " : "") << e.what()
+              << "\n";
+    if (n_ranks > 1) fdcosim::dem::MpiSession::abort_all(1);  // the other ranks would wait for this one
     return 1;
   }
 }

@@ -28,7 +28,17 @@ NeighbourSearch::NeighbourSearch(double skin) : skin_(skin) {
 void NeighbourSearch::rebuild(ParticleStore& particles, int n_threads, const std::vector<char>* keep) {
   const auto start = std::chrono::steady_clock::now();
   n_threads_ = std::max(1, n_threads);
-  sort_into_cells(particles, keep);
+  distributed_ = false;
+  sort_into_cells(particles, keep, static_cast<std::size_t>(-1));
+  collect_active_history();
+  finish_rebuild(particles, n_threads, start);
+}
+
+// The rows of the re-sorted particles, the carried history put in, the
+// threads' ranges.
+void NeighbourSearch::finish_rebuild(ParticleStore& particles, int n_threads,
+                                     std::chrono::steady_clock::time_point start) {
+  particles.permute(old_slot_of_new_);
   build_rows(particles);
   merge_history();
   partition_rows(n_threads);
@@ -37,9 +47,30 @@ void NeighbourSearch::rebuild(ParticleStore& particles, int n_threads, const std
   rebuild_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// Lays the grid over the (kept) particles and re-sorts them into cell order.
-// The history of the old list is collected first, renumbered to new slots.
-void NeighbourSearch::sort_into_cells(ParticleStore& particles, const std::vector<char>* keep) {
+void NeighbourSearch::rebuild_distributed(ParticleStore& particles, int n_threads, std::size_t n_owned,
+                                          const std::vector<CarriedPairHistory>& carried) {
+  const auto start = std::chrono::steady_clock::now();
+  n_threads_ = std::max(1, n_threads);
+  distributed_ = true;
+  if (n_owned > particles.size()) throw std::logic_error("NeighbourSearch::rebuild_distributed: n_owned > size");
+  sort_into_cells(particles, nullptr, n_owned);
+  carried_.clear();
+  for (const auto& c : carried) {  // renumbered, oriented i < j
+    const std::uint32_t a = new_slot_of_old_[c.i], b = new_slot_of_old_[c.j];
+    if (a < b)
+      carried_.push_back({a, b, c.history});
+    else
+      carried_.push_back({b, a, c.history.reversed()});
+  }
+  finish_rebuild(particles, n_threads, start);
+}
+
+// Lays the grid over the (kept) particles and re-sorts them into cell order
+// (slots from n_owned on, the ghosts, into a second group of the same cells,
+// after the first). Fills old_slot_of_new_ and new_slot_of_old_; the caller
+// carries the history and permutes.
+void NeighbourSearch::sort_into_cells(ParticleStore& particles, const std::vector<char>* keep,
+                                      std::size_t n_owned) {
   const std::size_t n_old = particles.size();
   auto kept = [&](std::size_t i) { return keep == nullptr || (*keep)[i]; };
   Vec3 lower = Vec3::Constant(std::numeric_limits<double>::infinity());
@@ -89,15 +120,17 @@ void NeighbourSearch::sort_into_cells(ParticleStore& particles, const std::vecto
                    [&](int a, int b) { return extent[a] > extent[b]; });
 
   const std::size_t n_cells = grid_.n_cells();
+  const std::size_t n_groups = distributed_ ? 2 : 1;
   cell_of_slot_.resize(n_old);
-  counts_.assign(n_cells + 1, 0);
+  counts_.assign(n_groups * n_cells + 1, 0);
   for (std::size_t i = 0; i < n_old; ++i) {
     if (!kept(i)) continue;
-    const auto cell = static_cast<std::uint32_t>(grid_.index(grid_.coordinates(particles.position[i])));
+    const auto cell = static_cast<std::uint32_t>(grid_.index(grid_.coordinates(particles.position[i])) +
+                                                 (i >= n_owned ? n_cells : 0));
     cell_of_slot_[i] = cell;
     ++counts_[cell + 1];
   }
-  grid_.cell_start.resize(n_cells + 1);
+  grid_.cell_start.resize(n_groups * n_cells + 1);
   std::partial_sum(counts_.begin(), counts_.end(), grid_.cell_start.begin());
   old_slot_of_new_.resize(n_new);
   new_slot_of_old_.assign(n_old, kRemovedSlot);
@@ -108,8 +141,7 @@ void NeighbourSearch::sort_into_cells(ParticleStore& particles, const std::vecto
     old_slot_of_new_[slot] = static_cast<std::uint32_t>(i);
     new_slot_of_old_[i] = slot;
   }
-  collect_active_history();
-  particles.permute(old_slot_of_new_);
+  n_owned_ = distributed_ ? std::min(n_owned, n_new) : n_new;
 }
 
 // Active histories of the old list, renumbered, oriented i < j.
@@ -183,19 +215,43 @@ void NeighbourSearch::build_rows(const ParticleStore& particles) {
       }
     }
   };
+  // A distributed rebuild: an own grain's ghost partners, in every cell
+  // within its reach (all directions: a ghost has no row of its own).
+  const std::size_t n_owned = n_owned_;
+  const std::size_t ghost_group = g.n_cells();
+  auto visit_ghosts = [&](std::size_t i, auto&& emit) {
+    const auto c = g.coordinates(pos[i]);
+    const int m = reach_cells_ == 1 ? 1
+                                    : std::clamp(static_cast<int>(std::ceil((rad[i] + max_radius + skin) /
+                                                                            g.cell_size - 1e-12)),
+                                                 1, reach_cells_);
+    std::array<int, 3> nc;
+    for (nc[0] = std::max(0, c[0] - m); nc[0] <= std::min(g.dims[0] - 1, c[0] + m); ++nc[0])
+      for (nc[1] = std::max(0, c[1] - m); nc[1] <= std::min(g.dims[1] - 1, c[1] + m); ++nc[1])
+        for (nc[2] = std::max(0, c[2] - m); nc[2] <= std::min(g.dims[2] - 1, c[2] + m); ++nc[2]) {
+          const std::size_t cell = ghost_group + g.index(nc);
+          for (std::uint32_t j = g.cell_start[cell]; j < g.cell_start[cell + 1]; ++j) {
+            const double reach = rad[i] + rad[j] + skin;
+            if ((pos[j] - pos[i]).squaredNorm() < reach * reach) emit(j);
+          }
+        }
+  };
+  const bool ghosts = n_owned < n;
   pairs_.row_start.assign(n + 1, 0);
 #pragma omp parallel for schedule(static) num_threads(n_threads_) if (n > 4096)
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < n_owned; ++i) {
     std::uint32_t count = 0;
     visit(i, [&](std::uint32_t) { ++count; });
+    if (ghosts) visit_ghosts(i, [&](std::uint32_t) { ++count; });
     pairs_.row_start[i + 1] = count;
   }
   std::partial_sum(pairs_.row_start.begin(), pairs_.row_start.end(), pairs_.row_start.begin());
   pairs_.partner.resize(pairs_.row_start[n]);
 #pragma omp parallel for schedule(static) num_threads(n_threads_) if (n > 4096)
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < n_owned; ++i) {
     std::uint32_t k = pairs_.row_start[i];
     visit(i, [&](std::uint32_t j) { pairs_.partner[k++] = j; });
+    if (ghosts) visit_ghosts(i, [&](std::uint32_t j) { pairs_.partner[k++] = j; });
     std::sort(pairs_.partner.begin() + pairs_.row_start[i], pairs_.partner.begin() + k);
   }
 }
@@ -218,7 +274,7 @@ void NeighbourSearch::merge_history() {
   for (std::size_t i = 0; i < n; ++i) {
     auto first = carried_sorted_.begin() + counts_[i], last = carried_sorted_.begin() + counts_[i + 1];
     if (last - first > 1)
-      std::sort(first, last, [](const CarriedHistory& a, const CarriedHistory& b) { return a.j < b.j; });
+      std::sort(first, last, [](const CarriedPairHistory& a, const CarriedPairHistory& b) { return a.j < b.j; });
     std::uint32_t k = pairs_.row_start[i];
     const std::uint32_t k_end = pairs_.row_start[i + 1];
     for (auto it = first; it != last; ++it) {
@@ -232,8 +288,11 @@ void NeighbourSearch::merge_history() {
   }
 }
 
+// Only own rows are partitioned (a ghost is neither integrated nor summed);
+// the halo of a range reaches the own partners beyond it, not the ghosts
+// (their forces are their owners').
 void NeighbourSearch::partition_rows(int n_threads) {
-  const std::size_t n = pairs_.row_start.size() - 1;
+  const std::size_t n = n_owned_;
   n_threads = std::max(1, n_threads);
   ranges_.assign(static_cast<std::size_t>(n_threads), RowRange{});
   const double total = static_cast<double>(pairs_.partner.size()) + static_cast<double>(n);
@@ -248,9 +307,11 @@ void NeighbourSearch::partition_rows(int n_threads) {
       ++row;
     r.end = static_cast<std::uint32_t>(row);
     r.halo_end = r.end;
-    for (std::size_t i = r.begin; i < r.end; ++i)
-      if (pairs_.row_start[i + 1] > pairs_.row_start[i])
-        r.halo_end = std::max(r.halo_end, pairs_.partner[pairs_.row_start[i + 1] - 1] + 1);
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      std::uint32_t last = pairs_.row_start[i + 1];
+      while (last > pairs_.row_start[i] && pairs_.partner[last - 1] >= n) --last;  // ghosts
+      if (last > pairs_.row_start[i]) r.halo_end = std::max(r.halo_end, pairs_.partner[last - 1] + 1);
+    }
   }
 }
 

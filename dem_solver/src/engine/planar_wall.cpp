@@ -61,11 +61,16 @@ void PlanarWall::on_rebuild(const RebuildContext& context) {
     previous_slots_.push_back(slot);
     previous_history_.push_back(history_[k]);
   }
+  if (context.arrived != nullptr)  // grains that came from another rank with their contacts
+    for (const auto& entry : *context.arrived) {
+      previous_slots_.push_back(entry.slot);
+      previous_history_.push_back(entry.history);
+    }
   candidates_.clear();
   const ParticleStore& p = context.particles;
   // A membrane reaches at most its largest offset into the packing.
   const double reach = context.skin + (membrane_ ? std::max(0.0, membrane_->max_offset()) : 0.0);
-  for (std::size_t i = 0; i < p.size(); ++i)
+  for (std::size_t i = 0; i < context.owned(); ++i)
     if ((p.position[i] - point_).dot(normal_) < p.radius[i] + reach)
       candidates_.push_back(static_cast<std::uint32_t>(i));
   history_.assign(candidates_.size(), ContactHistory{});
@@ -76,6 +81,25 @@ void PlanarWall::on_rebuild(const RebuildContext& context) {
   }
   point_at_rebuild_ = point_;
   if (membrane_) membrane_->mark_rebuild();
+}
+
+void PlanarWall::collect_history(std::vector<BoundaryHistoryEntry>& out) const {
+  for (std::size_t k = 0; k < candidates_.size(); ++k)
+    if (history_[k].active()) out.push_back({candidates_[k], 0, history_[k], normal_});
+}
+
+void PlanarWall::pack_sums(std::vector<double>& values) const {
+  values.insert(values.end(), {force_.x(), force_.y(), force_.z(), static_cast<double>(n_contacts_),
+                               contact_normal_speed_sum_});
+  if (membrane_) membrane_->pack_loads(values);
+}
+
+void PlanarWall::unpack_sums(const double*& cursor) {
+  force_ = Vec3(cursor[0], cursor[1], cursor[2]);
+  n_contacts_ = static_cast<std::size_t>(cursor[3] + 0.5);
+  contact_normal_speed_sum_ = cursor[4];
+  cursor += 5;
+  if (membrane_) membrane_->unpack_loads(cursor);
 }
 
 void PlanarWall::add_contact_forces(ParticleStore& particles, const StepContext& context) {

@@ -96,14 +96,171 @@ bool Simulation::rebuild_due() const {
     if (boundaries_[k]->displacement_since_rebuild() + ahead > half_skin) return true;
   }
   if (neighbours_.list_stale(particles_)) return true;
-  double max2 = 0.0;
-  for (const auto& s : scratch_) max2 = std::max(max2, s.max_displacement2);
+  // distributed: the ranks' largest, agreed after the last step, so that
+  // every rank rebuilds (and exchanges) at the same step
+  double max2 = global_max_displacement2_;
+  if (!decomposition_)
+    for (const auto& s : scratch_) max2 = std::max(max2, s.max_displacement2);
   return max2 > 0.25 * neighbours_.skin() * neighbours_.skin();
 }
 
 void Simulation::rebuild_neighbours(const std::vector<char>* keep) {
+  if (decomposition_) {
+    rebuild_distributed(keep);
+    return;
+  }
   neighbours_.rebuild(particles_, threads_, keep);
   rebuild_requested_ = false;
+  fit_scratch_to_ranges();
+  const RebuildContext context{particles_, neighbours_.grid(), neighbours_.new_slot_of_old(),
+                               neighbours_.skin(), neighbours_.max_radius()};
+  for (auto& b : boundaries_) b->on_rebuild(context);
+}
+
+void Simulation::distribute(std::unique_ptr<DomainDecomposition> decomposition) {
+  if (step_ != 0 || neighbours_.n_rebuilds() != 0 || step_prepared_)
+    throw std::logic_error("Simulation::distribute: only before the first step");
+  if (!decomposition) throw std::invalid_argument("Simulation::distribute: no decomposition");
+  double r_max = 0.0;
+  for (double r : particles_.radius) r_max = std::max(r_max, r);
+  decomposition->distribute(particles_, 2.0 * r_max + neighbours_.skin());
+  decomposition_ = std::move(decomposition);
+  n_owned_ = particles_.size();
+  rebuild_requested_ = true;
+  global_max_displacement2_ = 0.0;
+}
+
+// The distributed rebuild: the contacts' histories by grain id, the
+// exchange (migrants with their histories, new ghosts), the re-sort, the
+// boundaries' candidates with the histories that came along.
+void Simulation::rebuild_distributed(const std::vector<char>* keep) {
+  const std::size_t n_own = n_owned_;
+  std::vector<IdPairHistory> pair_history;
+  const PairList& pairs = neighbours_.pairs();
+  if (pairs.row_start.size() == particles_.size() + 1) {
+    for (std::uint32_t i = 0; i < n_own; ++i) {
+      if (keep != nullptr && !(*keep)[i]) continue;
+      for (std::uint32_t k = pairs.row_start[i]; k < pairs.row_start[i + 1]; ++k) {
+        const ContactHistory& h = pairs.history[k];
+        if (!h.active()) continue;
+        const std::uint32_t j = pairs.partner[k];
+        if (keep != nullptr && j < n_own && !(*keep)[j]) continue;
+        const std::uint32_t a = particles_.id[i], b = particles_.id[j];
+        if (a < b)
+          pair_history.push_back({a, b, h});
+        else
+          pair_history.push_back({b, a, h.reversed()});
+      }
+    }
+  }
+  std::vector<std::vector<BoundaryHistoryEntry>> boundary_history(boundaries_.size());
+  for (std::size_t b = 0; b < boundaries_.size(); ++b) boundaries_[b]->collect_history(boundary_history[b]);
+  double r_max = 0.0;
+  for (std::size_t i = 0; i < n_own; ++i) r_max = std::max(r_max, particles_.radius[i]);
+  r_max = decomposition_->communicator().max(r_max);
+  DomainDecomposition::Redistribution exchanged = decomposition_->redistribute(
+      particles_, n_own, keep, std::move(pair_history), boundary_history, 2.0 * r_max + neighbours_.skin());
+  n_owned_ = exchanged.n_owned;
+  neighbours_.rebuild_distributed(particles_, threads_, n_owned_, exchanged.pair_history);
+  const std::vector<std::uint32_t>& sorted = neighbours_.new_slot_of_old();
+  decomposition_->renumber(sorted);
+  rebuild_requested_ = false;
+  fit_scratch_to_ranges();
+  global_max_displacement2_ = 0.0;
+  // old slot -> slot after the exchange -> slot after the sort
+  std::vector<std::uint32_t> new_slot_of_old(exchanged.slot_of_old.size(), kRemovedSlot);
+  for (std::size_t k = 0; k < new_slot_of_old.size(); ++k)
+    if (exchanged.slot_of_old[k] != kRemovedSlot) new_slot_of_old[k] = sorted[exchanged.slot_of_old[k]];
+  for (std::size_t b = 0; b < boundaries_.size(); ++b) {
+    std::vector<BoundaryHistoryEntry>& arrived = exchanged.arrived[b];
+    for (auto& entry : arrived) entry.slot = sorted[entry.slot];
+    std::sort(arrived.begin(), arrived.end(), [](const BoundaryHistoryEntry& x, const BoundaryHistoryEntry& y) {
+      return x.slot != y.slot ? x.slot < y.slot : x.feature < y.feature;
+    });
+    const RebuildContext context{particles_, neighbours_.grid(), new_slot_of_old, neighbours_.skin(),
+                                 neighbours_.max_radius(), n_owned_, &arrived};
+    boundaries_[b]->on_rebuild(context);
+  }
+}
+
+void Simulation::agree_on_error(const std::string& local_error) {
+  Communicator& comm = decomposition_->communicator();
+  double mine = local_error.empty() ? -1.0 : static_cast<double>(comm.size() - comm.rank());
+  comm.max(&mine, 1);
+  if (mine < 0.0) return;
+  const int first = comm.size() - static_cast<int>(mine + 0.5);  // the lowest rank with an error
+  std::string message = local_error;
+  comm.broadcast(message, first);
+  throw CollectiveError(message + (comm.size() > 1 ? " (rank " + std::to_string(first) + ")" : ""));
+}
+
+void Simulation::sum_over_ranks(EnergyLedger* energy) {
+  sums_.clear();
+  for (const auto& b : boundaries_) b->pack_sums(sums_);
+  std::size_t tunnelled = 0;
+  for (const auto& b : boundaries_) tunnelled += b->n_tunnelled();
+  sums_.push_back(static_cast<double>(tunnelled));
+  if (energy != nullptr)
+    sums_.insert(sums_.end(), {energy->kinetic_translational, energy->kinetic_rotational, energy->elastic_normal,
+                               energy->elastic_tangential, energy->elastic_rolling, energy->friction_dissipated,
+                               energy->rolling_dissipated, energy->damping_dissipated, energy->gravity_work,
+                               energy->boundary_work});
+  decomposition_->communicator().sum(sums_.data(), static_cast<int>(sums_.size()));
+  const double* cursor = sums_.data();
+  for (auto& b : boundaries_) b->unpack_sums(cursor);
+  tunnelled_total_ = static_cast<std::size_t>(*cursor++ + 0.5);
+  if (energy != nullptr) {
+    for (double* field : {&energy->kinetic_translational, &energy->kinetic_rotational, &energy->elastic_normal,
+                          &energy->elastic_tangential, &energy->elastic_rolling, &energy->friction_dissipated,
+                          &energy->rolling_dissipated, &energy->damping_dissipated, &energy->gravity_work,
+                          &energy->boundary_work})
+      *field = *cursor++;
+  }
+}
+
+std::uint64_t Simulation::n_particles_total() {
+  const std::uint64_t mine = n_owned();
+  return decomposition_ ? decomposition_->communicator().sum(mine) : mine;
+}
+
+Simulation::ContactStatistics Simulation::contact_statistics() {
+  // each contact once: a pair with a ghost is seen by two ranks, weight ½
+  double pair_contacts = 0.0, overlap_sum = 0.0, contact_force_sum = 0.0, largest = 0.0;
+  for_each_pair_contact([&](const PairContact& c) {
+    pair_contacts += c.weight;
+    overlap_sum += c.weight * c.overlap;
+    contact_force_sum += c.weight * std::sqrt(c.normal_force * c.normal_force + c.shear_force.squaredNorm());
+    largest = std::max(largest, c.overlap / std::min(particles_.radius[c.slot1], particles_.radius[c.slot2]));
+  });
+  double net_sum = 0.0, n_free = 0.0;
+  for (std::size_t i = 0; i < n_owned(); ++i) {
+    if (particles_.inverse_mass[i] <= 0.0) continue;
+    net_sum += particles_.force[i].norm();
+    n_free += 1.0;
+  }
+  double boundary_contacts = 0.0;  // already the whole run's when distributed (unpack_sums)
+  for (const auto& b : boundaries_) boundary_contacts += static_cast<double>(b->n_contacts());
+  double sums[5] = {pair_contacts, overlap_sum, contact_force_sum, net_sum, n_free};
+  if (decomposition_) {
+    decomposition_->communicator().sum(sums, 5);
+    largest = decomposition_->communicator().max(largest);
+  }
+  ContactStatistics out;
+  out.pair_contacts = static_cast<std::uint64_t>(sums[0] + 0.25);
+  out.boundary_contacts = static_cast<std::uint64_t>(boundary_contacts + 0.5);
+  out.mean_pair_overlap = sums[0] > 0.0 ? sums[1] / sums[0] : 0.0;
+  out.unbalanced_force_ratio =
+      (sums[0] > 0.0 && sums[4] > 0.0 && sums[2] > 0.0) ? (sums[3] / sums[4]) / (sums[2] / sums[0]) : 1.0;
+  out.largest_overlap_ratio = largest;
+  return out;
+}
+
+std::uint64_t Simulation::memory_bytes_total() {
+  const std::uint64_t mine = memory_bytes();
+  return decomposition_ ? decomposition_->communicator().sum(mine) : mine;
+}
+
+void Simulation::fit_scratch_to_ranges() {
   const auto& ranges = neighbours_.row_ranges();
   for (std::size_t t = 0; t < ranges.size(); ++t) {
     scratch_[t].max_displacement2 = 0.0;
@@ -111,9 +268,6 @@ void Simulation::rebuild_neighbours(const std::vector<char>* keep) {
     scratch_[t].halo_force.resize(halo);
     scratch_[t].halo_torque.resize(halo);
   }
-  const RebuildContext context{particles_, neighbours_.grid(), neighbours_.new_slot_of_old(),
-                               neighbours_.skin(), neighbours_.max_radius()};
-  for (auto& b : boundaries_) b->on_rebuild(context);
 }
 
 void Simulation::remove_particles(const std::vector<char>& keep) {
@@ -130,9 +284,10 @@ void Simulation::reset_energy() {
   energy_ = EnergyLedger{};
   absolute_work_ = 0.0;
   double kinetic = 0.0;
-  for (std::size_t i = 0; i < particles_.size(); ++i)
+  for (std::size_t i = 0; i < n_owned(); ++i)
     kinetic += 0.5 * particles_.mass(i) * particles_.velocity[i].squaredNorm() +
                0.5 * particles_.inertia(i) * particles_.angular_velocity[i].squaredNorm();
+  if (decomposition_) kinetic = decomposition_->communicator().sum(kinetic);  // collective
   energy_.initial = kinetic;  // the elastic part is added by the next step's force pass
   energy_initial_pending_ = true;
 }
@@ -197,14 +352,38 @@ void Simulation::finish_step() {
     }
     boundaries_[k]->add_contact_forces(particles_, context);
   }
+  integrate(energy);
+  // the ranks' sums: the boundaries' reactions before any advance() reads
+  // them, the step's energy (contacts and integration) before the balance
+  if (decomposition_) sum_over_ranks(energy);
   if (energy != nullptr && energy_initial_pending_) {
     energy_.initial += step_energy_.elastic();  // elastic energy at the start, x(t0)
     energy_initial_pending_ = false;
   }
-  integrate(energy);
-  stop_on_non_finite_state();
-  stop_on_runaway_grain();
-  stop_on_tunnelling();
+  if (!decomposition_) {
+    stop_on_non_finite_state();
+    stop_on_runaway_grain();
+    stop_on_tunnelling();
+  } else {
+    // A rank that stops alone would leave the others waiting: every rank
+    // stops with the first rank's reason. The same reduction brings the
+    // ranks' largest displacement for the next step's rebuild decision.
+    std::string error;
+    try {
+      stop_on_non_finite_state();
+      stop_on_runaway_grain();
+      stop_on_tunnelling();
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    double max2 = 0.0;
+    for (const auto& s : scratch_) max2 = std::max(max2, s.max_displacement2);
+    Communicator& comm = decomposition_->communicator();
+    double values[2] = {error.empty() ? -1.0 : static_cast<double>(comm.size() - comm.rank()), max2};
+    comm.max(values, 2);
+    global_max_displacement2_ = values[1];
+    if (values[0] > 0.0) agree_on_error(error);
+  }
   time_ += dt_;
   ++step_;
   context.time = time_;
@@ -217,13 +396,14 @@ void Simulation::finish_step() {
     const std::int64_t interval = settings_.energy_sample_interval;
     if (interval > 0 && step_ % interval == 0) energy_series_.push_back({step_, time_, energy_});
   }
+  if (decomposition_) decomposition_->forward(particles_);  // the ghosts at t + dt
 }
 
 void Simulation::stop_on_kinetic_energy_growth() const {
   const double paid = energy_.initial + absolute_work_;
   if (!(energy_.kinetic() > kinetic_energy_growth_limit * paid + 1e-300)) return;
   std::size_t fastest = 0;
-  for (std::size_t i = 1; i < particles_.size(); ++i)
+  for (std::size_t i = 1; i < n_owned(); ++i)
     if (particles_.velocity[i].squaredNorm() > particles_.velocity[fastest].squaredNorm()) fastest = i;
   std::ostringstream message;
   message << "DEM: the grains' kinetic energy " << energy_.kinetic() << " J at step " << step_ << " (t = " << time_
@@ -243,7 +423,7 @@ void Simulation::stop_on_non_finite_state() const {
   for (const auto& s : scratch_) max2 = std::max(max2, s.max_displacement2);
   if (max2 < std::numeric_limits<double>::infinity()) return;
   const ParticleStore& p = particles_;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; i < n_owned(); ++i) {
     if (p.position[i].allFinite() && p.velocity[i].allFinite() && p.force[i].allFinite()) continue;
     std::ostringstream message;
     message << "DEM: grain " << p.id[i] << " (radius " << p.radius[i] << " m) became non-finite in step " << step_
@@ -301,6 +481,25 @@ bool Simulation::any_overlap_beyond_limit() const {
 }
 
 void Simulation::check_overlaps() {
+  if (decomposition_) {
+    // the run's largest overlap, and its grains from the rank that has it
+    if (overlap_warning_ <= 0.0 && overlap_limit_ <= 0.0) return;
+    LargestOverlap now = largest_overlap();
+    Communicator& comm = decomposition_->communicator();
+    const double largest = comm.max(now.ratio);
+    double holder = now.ratio == largest ? static_cast<double>(comm.size() - comm.rank()) : -1.0;
+    comm.max(&holder, 1);
+    comm.broadcast(&now, sizeof now, comm.size() - static_cast<int>(holder + 0.5));
+    if (overlap_limit_ > 0.0 && now.ratio > overlap_limit_) {  // on every rank, the same grains
+      try {
+        stop_on_deep_overlap(now);
+      } catch (const std::runtime_error& e) {
+        throw CollectiveError(e.what());
+      }
+    }
+    if (overlap_warning_ > 0.0) monitor_overlap(now);
+    return;
+  }
   // Without the monitor, the pair list is scanned without a square root;
   // with it, the one pass that finds the largest overlap serves both.
   if (overlap_warning_ <= 0.0) {
@@ -350,7 +549,7 @@ void Simulation::stop_on_runaway_grain() const {
   if (max2 <= runaway_speed2_) return;
   const ParticleStore& p = particles_;
   std::size_t fastest = 0;
-  for (std::size_t i = 1; i < p.size(); ++i)
+  for (std::size_t i = 1; i < n_owned(); ++i)
     if (p.velocity[i].squaredNorm() > p.velocity[fastest].squaredNorm()) fastest = i;
   std::ostringstream message;
   message << "DEM: grain " << p.id[fastest] << " (radius " << p.radius[fastest] << " m) moves at "
@@ -366,6 +565,7 @@ void Simulation::stop_on_tunnelling() const {
   if (tunnelled_limit_ == std::numeric_limits<std::size_t>::max()) return;
   std::size_t total = 0;
   for (const auto& b : boundaries_) total += b->n_tunnelled();
+  if (decomposition_) total = tunnelled_total_;  // the ranks' sum, this step's
   if (total <= tunnelled_limit_) return;
   std::ostringstream message;
   message << "DEM: " << total << " grain(s) have tunnelled through a boundary by step " << step_ << " (t = "
@@ -479,6 +679,7 @@ struct PairPass {
   ContactHistory* history;
   Vec3 *force, *torque, *halo_force, *halo_torque;
   std::uint32_t range_end;
+  std::uint32_t n_owned;  ///< partners from here on are ghosts (distributed): the owners sum their forces
   EnergyLedger energy;
   // the block
   lanes::PairBlock block;
@@ -522,16 +723,18 @@ struct PairPass {
       if (j < range_end) {
         force[j] -= f1;
         torque[j] += tj;
-      } else {
+      } else if (j < n_owned) {
         halo_force[j - range_end] -= f1;
         halo_torque[j - range_end] += tj;
       }
       if constexpr (Energy) {
-        energy.elastic_normal += block.elastic_normal[e];
-        energy.elastic_tangential += block.elastic_tangential[e];
-        energy.elastic_rolling += block.elastic_rolling[e];
-        energy.friction_dissipated += block.friction_dissipation[e];
-        energy.rolling_dissipated += block.rolling_dissipation[e];
+        // a contact with a ghost is counted by both ranks: half each
+        const double share = j < n_owned ? 1.0 : 0.5;
+        energy.elastic_normal += share * block.elastic_normal[e];
+        energy.elastic_tangential += share * block.elastic_tangential[e];
+        energy.elastic_rolling += share * block.elastic_rolling[e];
+        energy.friction_dissipated += share * block.friction_dissipation[e];
+        energy.rolling_dissipated += share * block.rolling_dissipation[e];
       }
     }
   }
@@ -569,6 +772,7 @@ void Simulation::pair_force_kernel(EnergyLedger* energy) {
   const bool one_material =
       std::all_of(particles_.material.begin(), particles_.material.end(),
                   [&](std::uint16_t m) { return m == particles_.material.front(); });
+  const auto n_owned = static_cast<std::uint32_t>(this->n_owned());
 
 #pragma omp parallel num_threads(threads_) if (threads_ > 1)
   {
@@ -577,7 +781,7 @@ void Simulation::pair_force_kernel(EnergyLedger* energy) {
     pass->v = v, pass->w = w, pass->radius = radius, pass->material = material;
     pass->two_young = two_young, pass->pair_table = pair_table, pass->tan_table = tan_table;
     pass->n_mat = n_mat, pass->one_material = one_material, pass->dt = dt;
-    pass->history = history, pass->force = force, pass->torque = torque;
+    pass->history = history, pass->force = force, pass->torque = torque, pass->n_owned = n_owned;
     if (one_material && !particles_.empty()) {
       const std::size_t pair_index = particles_.material.front() * (n_mat + 1);
       for (int e = 0; e < lanes::kLanes; ++e)
@@ -648,8 +852,9 @@ void Simulation::pair_force_kernel(EnergyLedger* energy) {
               const ContactResponse released = release_on_separation(
                   sphere_sphere_kinematics(branch, std::sqrt(d2), ri, rj, v[i], v[j], w[i], w[j], dt),
                   contact_stiffness(pair_table[pair_index], kn, ri, rj, tan_table[pair_index]), h);
-              pass->energy.friction_dissipated += released.friction_dissipation;
-              pass->energy.rolling_dissipated += released.rolling_dissipation;
+              const double share = j < n_owned ? 1.0 : 0.5;  // a ghost's contact: both ranks see it
+              pass->energy.friction_dissipated += share * released.friction_dissipation;
+              pass->energy.rolling_dissipated += share * released.rolling_dissipation;
             }
             h = ContactHistory{};
           }
@@ -710,7 +915,7 @@ void Simulation::for_each_pair_contact(const std::function<void(const PairContac
           particle_normal_stiffness(materials_.material(particles_.material[j]).young_modulus,
                                     particles_.radius[j]));
       PairContact c{i, j, branch / distance, reach - distance, kn * (reach - distance),
-                    pairs.history[k].shear_force};
+                    pairs.history[k].shear_force, j < n_owned() ? 1.0 : 0.5};
       f(c);
     }
   }

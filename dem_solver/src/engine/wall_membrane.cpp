@@ -89,6 +89,15 @@ void WallMembrane::deposit(const Weights& w, double normal_force, double stiffne
   }
 }
 
+void WallMembrane::pack_loads(std::vector<double>& values) const {
+  for (const auto* loads : {&force_, &stiffness_, &weight_, &speed_sum_}) values.insert(values.end(), loads->begin(), loads->end());
+}
+
+void WallMembrane::unpack_loads(const double*& cursor) {
+  for (auto* loads : {&force_, &stiffness_, &weight_, &speed_sum_})
+    for (double& value : *loads) value = *cursor++;
+}
+
 double WallMembrane::advance(double dt) {
   double mean = 0.0;
   for (std::size_t k = 0; k < offset_.size(); ++k) {

@@ -17,9 +17,11 @@
 //   4. advance(): prescribed motion, servo control.
 #pragma once
 
+#include <fdcosim/dem/engine/contact_history.hpp>
 #include <fdcosim/dem/engine/energy.hpp>
 #include <fdcosim/dem/engine/particles.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,6 +30,17 @@ namespace fdcosim::dem {
 
 class CellGrid;
 class MaterialTable;
+
+/// A boundary's contact history of one grain, carried with the grain when it
+/// moves to another rank (domain_decomposition.hpp): the slot, the
+/// boundary's feature (a triangle; 0 for a plane), the springs and the
+/// contact normal of the last step (for the frame rotation of a surface).
+struct BoundaryHistoryEntry {
+  std::uint32_t slot = 0;
+  std::uint32_t feature = 0;
+  ContactHistory history;
+  Vec3 normal = Vec3::Zero();
+};
 
 /// What a boundary may use at a rebuild.
 struct RebuildContext {
@@ -38,6 +51,14 @@ struct RebuildContext {
   const std::vector<std::uint32_t>& new_slot_of_old;
   double skin;        ///< Verlet skin: keep candidates within r + skin
   double max_radius;  ///< largest particle radius
+  /// Slots [0, n_owned) are this rank's grains, the rest ghosts of its
+  /// neighbours' (a distributed run, domain_decomposition.hpp): a boundary
+  /// touches only its own, the ghosts' owners touch theirs.
+  std::size_t n_owned = static_cast<std::size_t>(-1);
+  /// Histories of grains that arrived from another rank, in the new slots
+  /// (nullptr: none), to be taken up with the renumbered ones.
+  const std::vector<BoundaryHistoryEntry>* arrived = nullptr;
+  std::size_t owned() const { return std::min(n_owned, particles.size()); }
 };
 
 /// What a boundary may use in a step.
@@ -91,6 +112,17 @@ class Boundary {
 
   /// Bytes held (candidates, history), for the memory figure of the bench.
   virtual std::size_t memory_bytes() const { return 0; }
+
+  // ---- a distributed run (domain_decomposition.hpp) ----
+  /// Appends the active contact histories (slots of the current order), for
+  /// grains that move to another rank. A boundary without history: nothing.
+  virtual void collect_history(std::vector<BoundaryHistoryEntry>& /*out*/) const {}
+  /// Appends what the ranks sum over in a step (the reaction, the contact
+  /// count and whatever its advance() reads), after its contact forces...
+  virtual void pack_sums(std::vector<double>& /*values*/) const {}
+  /// ...and takes the sums back, in the same order, before advance(): every
+  /// rank then moves the boundary the same way.
+  virtual void unpack_sums(const double*& /*cursor*/) {}
 };
 
 }  // namespace fdcosim::dem

@@ -14,6 +14,13 @@
 //      list (renumbered with the permutation, merged row by row).
 // Nothing is allocated once the arrays have reached their working size.
 //
+// A distributed run (domain_decomposition.hpp) passes its own grains and
+// its ghosts: the two are sorted into two groups of the same cells (own
+// slots [0, n_owned), ghosts after), an own grain's row lists its partners
+// among the own grains as above and every ghost within reach (ghosts come
+// after every own slot), and a ghost has no row. The history is then the
+// one the exchange carried (by grain id), not the old list's.
+//
 // Threads: rows are split into contiguous ranges of about equal pair counts,
 // one per thread. A thread adds the reactions of its pairs directly to the
 // particles of its own range and, for partners beyond it, to a small private
@@ -25,6 +32,7 @@
 #include <fdcosim/dem/engine/particles.hpp>
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <vector>
 
@@ -73,6 +81,12 @@ class CellGrid {
   }
 };
 
+/// A contact's history between two slots i < j (body 1 = i).
+struct CarriedPairHistory {
+  std::uint32_t i, j;
+  ContactHistory history;
+};
+
 /// Rows of partners j > i with one history per pair.
 struct PairList {
   std::vector<std::uint32_t> row_start;  ///< size N + 1
@@ -112,6 +126,14 @@ class NeighbourSearch {
   /// particles at the same time. Fills new_slot_of_old. `n_threads` sets the
   /// row partition.
   void rebuild(ParticleStore& particles, int n_threads, const std::vector<char>* keep = nullptr);
+  /// The distributed rebuild: `particles` holds this rank's grains in
+  /// [0, n_owned) and ghosts after; `carried` the histories in these slots.
+  /// Afterwards own grains are again [0, n_owned) and ghosts after.
+  void rebuild_distributed(ParticleStore& particles, int n_threads, std::size_t n_owned,
+                           const std::vector<CarriedPairHistory>& carried);
+  /// Slots [0, n_owned()) are own grains, the rest ghosts (all of them when
+  /// not distributed).
+  std::size_t n_owned() const { return n_owned_; }
 
   const CellGrid& grid() const { return grid_; }
   PairList& pairs() { return pairs_; }
@@ -126,14 +148,17 @@ class NeighbourSearch {
   std::size_t memory_bytes() const;
 
  private:
-  void sort_into_cells(ParticleStore& particles, const std::vector<char>* keep);
+  void sort_into_cells(ParticleStore& particles, const std::vector<char>* keep, std::size_t n_owned);
   void collect_active_history();
+  void finish_rebuild(ParticleStore& particles, int n_threads, std::chrono::steady_clock::time_point start);
   void build_rows(const ParticleStore& particles);
   void merge_history();
   void partition_rows(int n_threads);
 
   double skin_;
   int n_threads_ = 1;
+  std::size_t n_owned_ = 0;
+  bool distributed_ = false;  // the last rebuild had a ghost group (maybe empty)
   double max_radius_ = 0.0;
   std::int64_t n_rebuilds_ = 0;
   double rebuild_seconds_ = 0.0;
@@ -149,12 +174,8 @@ class NeighbourSearch {
   std::vector<std::uint32_t> cell_of_slot_;
   std::vector<std::uint32_t> old_slot_of_new_;
   std::vector<std::uint32_t> new_slot_of_old_;
-  struct CarriedHistory {
-    std::uint32_t i, j;
-    ContactHistory history;
-  };
-  std::vector<CarriedHistory> carried_;
-  std::vector<CarriedHistory> carried_sorted_;
+  std::vector<CarriedPairHistory> carried_;
+  std::vector<CarriedPairHistory> carried_sorted_;
   std::vector<std::uint32_t> counts_;
 };
 

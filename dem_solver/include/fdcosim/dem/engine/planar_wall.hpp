@@ -60,6 +60,9 @@ class PlanarWall : public Boundary {
     tunnel_reported_ = !first_tunnelling_.empty();
   }
   std::size_t memory_bytes() const override;
+  void collect_history(std::vector<BoundaryHistoryEntry>& out) const override;
+  void pack_sums(std::vector<double>& values) const override;
+  void unpack_sums(const double*& cursor) override;
 
   const Vec3& point() const { return point_; }
   const Vec3& normal() const { return normal_; }

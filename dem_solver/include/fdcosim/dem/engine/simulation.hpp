@@ -14,6 +14,7 @@
 
 #include <fdcosim/dem/engine/boundary.hpp>
 #include <fdcosim/dem/engine/contact_law.hpp>
+#include <fdcosim/dem/engine/domain_decomposition.hpp>
 #include <fdcosim/dem/engine/energy.hpp>
 #include <fdcosim/dem/engine/integrator.hpp>
 #include <fdcosim/dem/engine/material.hpp>
@@ -50,6 +51,9 @@ struct PairContact {
   double overlap;
   double normal_force;  ///< F_N ≥ 0
   Vec3 shear_force;     ///< F_T (force on 2 is F_N n − ... see contact_law.hpp)
+  /// 1, or ½ for a pair with a ghost (distributed: both ranks see it), so
+  /// that sums of weight × quantity over the ranks count each contact once.
+  double weight = 1.0;
 };
 
 class Simulation {
@@ -88,6 +92,31 @@ class Simulation {
   double timestep() const { return dt_; }
   void set_timestep(double dt);
   int threads() const { return threads_; }
+
+  // ---- a distributed run (domain_decomposition.hpp) ----
+  /// Makes the run distributed: keeps this rank's grains of the whole scene
+  /// (the same on every rank when called) and from the next step exchanges
+  /// ghosts and migrants at every rebuild. Every rank then calls every
+  /// step and every query that says "collective" at the same point.
+  void distribute(std::unique_ptr<DomainDecomposition> decomposition);
+  bool distributed() const { return decomposition_ != nullptr; }
+  const DomainDecomposition* decomposition() const { return decomposition_.get(); }
+  /// Own grains are slots [0, n_owned()), ghosts after (all slots when not distributed).
+  std::size_t n_owned() const { return decomposition_ ? n_owned_ : particles_.size(); }
+  /// Grains of the whole run (collective when distributed).
+  std::uint64_t n_particles_total();
+  /// The whole run's figures of the bench and the reports, each contact
+  /// once (collective when distributed).
+  struct ContactStatistics {
+    std::uint64_t pair_contacts = 0;      ///< touching sphere–sphere pairs
+    std::uint64_t boundary_contacts = 0;  ///< sphere–boundary contacts
+    double mean_pair_overlap = 0.0;       ///< m
+    double unbalanced_force_ratio = 1.0;  ///< as unbalanced_force_ratio()
+    double largest_overlap_ratio = 0.0;
+  };
+  ContactStatistics contact_statistics();
+  /// Bytes held by all ranks (collective when distributed).
+  std::uint64_t memory_bytes_total();
 
   const ParticleStore& particles() const { return particles_; }
   /// For edits between steps (positions, radii, velocities). Call
@@ -217,6 +246,15 @@ class Simulation {
 
  private:
   void rebuild_neighbours(const std::vector<char>* keep);
+  void rebuild_distributed(const std::vector<char>* keep);
+  /// The threads' halo buffers to the new row ranges, their displacements zeroed.
+  void fit_scratch_to_ranges();
+  /// Distributed: every rank throws `local_error` of the lowest rank that
+  /// has one (empty: none), so that no rank is left waiting in a collective.
+  void agree_on_error(const std::string& local_error);
+  /// Distributed: the boundaries' reactions, the step's energy and the
+  /// tunnelling count summed over the ranks.
+  void sum_over_ranks(EnergyLedger* energy);
   bool rebuild_due() const;
   void compute_pair_forces(EnergyLedger* energy);
   template <bool Rolling, bool Twisting, bool Energy>
@@ -235,6 +273,11 @@ class Simulation {
   void integrate(EnergyLedger* energy);
 
   ParticleStore particles_;
+  std::unique_ptr<DomainDecomposition> decomposition_;
+  std::size_t n_owned_ = 0;
+  double global_max_displacement2_ = 0.0;  // distributed: the ranks' max, after each step
+  std::size_t tunnelled_total_ = 0;          // distributed: over the ranks, after each step
+  std::vector<double> sums_;                 // scratch of sum_over_ranks
   MaterialTable materials_;
   SimulationSettings settings_;
   NeighbourSearch neighbours_;

@@ -60,6 +60,10 @@ class WallMembrane {
   /// (N/m) and the particle's speed along the wall normal (m/s, positive
   /// into the packing) to the nodes, with the contact's weights.
   void deposit(const Weights& w, double normal_force, double stiffness, double particle_speed);
+  /// A distributed run: the step's loads of this rank's grains, appended,
+  /// and the sums over the ranks taken back (Boundary::pack_sums).
+  void pack_loads(std::vector<double>& values) const;
+  void unpack_loads(const double*& cursor);
   double node_force(std::size_t k) const { return force_[k]; }
   double node_stiffness(std::size_t k) const { return stiffness_[k]; }
   /// Weighted mean speed along the normal of the particles touching node k
