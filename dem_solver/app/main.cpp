@@ -63,6 +63,9 @@ int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
   const int rank = fdcosim::dem::Communicator::world().rank();
   const int n_ranks = fdcosim::dem::Communicator::world().size();
+  // One voice: rank 0 prints the run's lines (the launcher and the user read
+  // them); every rank still reports its own error on stderr.
+  if (rank > 0) std::cout.setstate(std::ios::badbit);
   try {
     if (args.empty() || args[0] == "--help" || args[0] == "-h") {
       print_help();

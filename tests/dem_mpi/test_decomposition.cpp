@@ -26,6 +26,7 @@
 #include <fdcosim/dem/engine/domain_decomposition.hpp>
 #include <fdcosim/dem/engine/planar_wall.hpp>
 #include <fdcosim/dem/engine/simulation.hpp>
+#include <fdcosim/dem/engine/triangle_surface.hpp>
 
 #include "dem_test_scenes.hpp"
 
@@ -51,14 +52,21 @@ struct Scene {
 };
 
 // The bed: a jittered lattice of grains, each layer thrown along ±x.
-std::unique_ptr<Simulation> make_bed(int threads, bool energy) {
-  PairProperties soil;  // paper Table 2
+// The soil (paper Table 2) and a rough wall material (30°, no rolling
+// resistance): grains slide on it with a history.
+MaterialTable soil_and_rough_wall() {
+  PairProperties soil;
   soil.friction_angle = 45.0 * kPi / 180.0;
-  PairProperties floor = soil;  // a rough floor: grains slide on it, with history
-  floor.friction_angle = 30.0 * kPi / 180.0;
-  floor.rolling = false;
-  MaterialTable materials = testing::soil_and_wall(soil, floor);
-  const std::uint16_t sand = 0, wall = 1;
+  PairProperties rough = soil;
+  rough.friction_angle = 30.0 * kPi / 180.0;
+  rough.rolling = false;
+  return testing::soil_and_wall(soil, rough);
+}
+constexpr std::uint16_t kSand = 0, kWall = 1;
+
+std::unique_ptr<Simulation> make_bed(int threads, bool energy) {
+  MaterialTable materials = soil_and_rough_wall();
+  const std::uint16_t sand = kSand, wall = kWall;
   ParticleStore grains;
   std::mt19937_64 random(2026);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -201,6 +209,89 @@ TEST(Decomposition, DistributedRunEqualsOneRankToRoundOff) {
             bound(perturbed.energy.dissipated(), one.energy.dissipated()));
   const auto count_difference = [](std::uint64_t a, std::uint64_t b) { return a > b ? a - b : b - a; };
   EXPECT_LE(count_difference(distributed.contacts, one.contacts), count_difference(perturbed.contacts, one.contacts));
+}
+
+// A frictional pipe surface pulled along x through a bed of grains: the
+// grains it drags cross the cuts with their contact histories on the
+// surface (a triangle and the last normal each), the surface's reaction is a
+// sum over the ranks. The same bound as above: the same scene on one rank
+// with every coordinate moved by one ulp.
+const Vec3 kPipeAxis(0.0, 0.1, 0.1);
+constexpr double kPipeRadius = 0.03;
+
+std::unique_ptr<Simulation> make_pulled_pipe(bool perturbed) {
+  MaterialTable materials = soil_and_rough_wall();  // the pipe of the rough material
+  const std::uint16_t sand = kSand, wall = kWall;
+  ParticleStore grains;
+  std::mt19937_64 random(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const double spacing = 2.05 * kRadius;
+  for (int k = 0; k < 9; ++k)
+    for (int j = 0; j < 9; ++j)
+      for (int i = 0; i < 17; ++i) {
+        const Vec3 x((i + 0.6) * spacing, (j + 0.6) * spacing, (k + 0.6) * spacing);
+        const double r = kRadius * (1.0 + 0.02 * unit(random));
+        if (std::hypot(x.y() - kPipeAxis.y(), x.z() - kPipeAxis.z()) < kPipeRadius + 3.1 * kRadius) continue;
+        const std::size_t slot = grains.add_sphere(x, r, sand, materials);
+        grains.velocity[slot] = 0.2 * Vec3(unit(random), unit(random), unit(random));
+      }
+  // rings of grains around the pipe, which it drags once they rest on it
+  for (int i = 0; i < 17; ++i)
+    for (int k = 0; k < 12; ++k) {
+      const double angle = 2.0 * kPi * (k + 0.5 * (i % 2)) / 12.0;
+      const double rho = kPipeRadius + 1.001 * kRadius;  // just clear of the vertices: gravity brings them on
+      grains.add_sphere(Vec3((i + 0.6) * spacing, kPipeAxis.y() + rho * std::cos(angle), kPipeAxis.z() + rho * std::sin(angle)),
+                        kRadius, sand, materials);
+    }
+  if (perturbed) {
+    std::mt19937_64 flip(7);
+    for (auto& x : grains.position)
+      for (int a = 0; a < 3; ++a) x[a] = std::nextafter(x[a], (flip() & 1) ? INFINITY : -INFINITY);
+  }
+  SimulationSettings settings;
+  settings.integrator.gravity = Vec3(0, 0, -9.81);
+  settings.integrator.local_damping = 0.1;
+  settings.threads = 1;
+  settings.timestep_safety = 0.5;
+  auto sim = std::make_unique<Simulation>(std::move(grains), std::move(materials), settings);
+  const Vec3 upper(17 * spacing + 0.004, 9 * spacing + 0.004, 9 * spacing + 0.004);
+  testing::add_box_walls(*sim, kLower, upper, wall);
+  TriangleSurface pipe = make_cylinder_surface("pipe", Vec3(0.0, kPipeAxis.y(), kPipeAxis.z()), Vec3::UnitX(),
+                                               upper.x(), kPipeRadius, 48, 12, wall);
+  std::vector<Vec3> velocities(pipe.n_vertices(), Vec3(1.0, 0.0, 0.0));  // pulled at 1 m/s
+  pipe.set_vertices(pipe.positions(), velocities);
+  pipe.set_advance_with_velocities(true);
+  sim->add_boundary(std::make_unique<TriangleSurface>(std::move(pipe)));
+  return sim;
+}
+
+TEST(Decomposition, PulledPipeEqualsOneRankToRoundOff) {
+  const Vec3 upper(17 * 2.05 * kRadius + 0.004, 9 * 2.05 * kRadius + 0.004, 9 * 2.05 * kRadius + 0.004);
+  auto sim = make_pulled_pipe(false);
+  sim->distribute(std::make_unique<DomainDecomposition>(world(), kLower, upper));
+  sim->run(kSteps);
+  const Summary distributed = summarise(*sim);
+  const Vec3 drag = sim->boundary(6).force();  // the ranks' sum
+  const std::uint64_t migrated = world().sum(sim->decomposition()->traffic().migrated);
+  if (world().rank() != 0) return;
+  auto one_sim = make_pulled_pipe(false), perturbed_sim = make_pulled_pipe(true);
+  one_sim->run(kSteps);
+  perturbed_sim->run(kSteps);
+  const Summary one = summarise(*one_sim), perturbed = summarise(*perturbed_sim);
+  const double one_drag = one_sim->boundary(6).force().x(), perturbed_drag = perturbed_sim->boundary(6).force().x();
+  const double difference = largest_position_difference(one, distributed);
+  const double roundoff = largest_position_difference(one, perturbed);
+  std::printf("ranks %d, pulled pipe: largest position difference %.3e radii (1 ulp: %.3e), %llu migrations; "
+              "drag %.9e / %.9e N (1 ulp: %.9e N); surface contacts %zu / %zu\n",
+              world().size(), difference, roundoff, static_cast<unsigned long long>(migrated), drag.x(), one_drag,
+              perturbed_drag, sim->boundary(6).n_contacts(), one_sim->boundary(6).n_contacts());
+  ASSERT_EQ(distributed.grains.size(), one.grains.size()) << "a grain was lost or doubled";
+  // the grains resting on the pipe (about 8, 11 g each) dragged at tan 30°: about 0.5 N
+  EXPECT_GT(std::abs(one_drag), 0.1) << "the pipe should drag the grains resting on it";
+  EXPECT_GE(one_sim->boundary(6).n_contacts(), 4u);
+  EXPECT_LE(difference, 10.0 * roundoff);
+  EXPECT_LE(std::abs(drag.x() - one_drag), 10.0 * std::abs(perturbed_drag - one_drag) + 1e-12 * std::abs(one_drag));
+  EXPECT_EQ(sim->boundary(6).n_contacts(), one_sim->boundary(6).n_contacts());
 }
 
 TEST(Decomposition, OneRankUnderMpiIsThePlainRunBitForBit) {

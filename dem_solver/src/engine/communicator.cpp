@@ -263,6 +263,16 @@ std::vector<std::vector<char>> Communicator::gather(const std::vector<char>& min
   return all;
 }
 
+void Communicator::throw_together(const std::string& local_error) {
+  double mine = local_error.empty() ? -1.0 : static_cast<double>(size_ - rank_);
+  max(&mine, 1);
+  if (mine < 0.0) return;
+  const int first = size_ - static_cast<int>(mine + 0.5);  // the lowest rank with an error
+  std::string message = local_error;
+  broadcast(message, first);
+  throw CollectiveError(message + (size_ > 1 ? " (rank " + std::to_string(first) + ")" : ""));
+}
+
 void Communicator::barrier() {
 #ifdef FDCOSIM_HAVE_MPI
   if (size_ > 1) check(MPI_Barrier(MPI_COMM_WORLD), "MPI_Barrier");

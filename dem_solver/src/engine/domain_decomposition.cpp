@@ -88,6 +88,16 @@ DomainDecomposition::DomainDecomposition(Communicator& communicator, const Vec3&
     throw std::invalid_argument("DomainDecomposition: rebalance_threshold must be >= 1");
 }
 
+void DomainDecomposition::pack_grain(std::vector<char>& buffer, const ParticleStore& particles, std::size_t slot) {
+  put(buffer, record_of(particles, slot));
+}
+
+std::size_t DomainDecomposition::unpack_grains(const std::vector<char>& buffer, std::size_t at, std::size_t count,
+                                               ParticleStore& particles) {
+  for (std::size_t k = 0; k < count; ++k) append(particles, take<GrainRecord>(buffer, at));
+  return at;
+}
+
 int DomainDecomposition::owner_of(const Vec3& position) const {
   int linear = 0;
   for (int a = 0; a < 3; ++a) {

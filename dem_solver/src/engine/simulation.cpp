@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <unordered_map>
 #include <sstream>
 #include <stdexcept>
 
@@ -79,8 +81,16 @@ void Simulation::set_timestep(double dt) {
   dt_ = dt;
 }
 
-double Simulation::p_wave_timestep() const { return dem::p_wave_timestep(particles_, materials_); }
-double Simulation::contact_timestep() const { return dem::contact_timestep(particles_, materials_); }
+// Distributed: the least over the ranks (collective), so that every rank
+// takes and announces the same step.
+double Simulation::p_wave_timestep() const {
+  const double dt = dem::p_wave_timestep(particles_, materials_);
+  return decomposition_ ? -decomposition_->communicator().max(-dt) : dt;
+}
+double Simulation::contact_timestep() const {
+  const double dt = dem::contact_timestep(particles_, materials_);
+  return decomposition_ ? -decomposition_->communicator().max(-dt) : dt;
+}
 double Simulation::stable_timestep() const {
   return settings_.timestep_safety * std::min(p_wave_timestep(), contact_timestep());
 }
@@ -183,17 +193,6 @@ void Simulation::rebuild_distributed(const std::vector<char>* keep) {
   }
 }
 
-void Simulation::agree_on_error(const std::string& local_error) {
-  Communicator& comm = decomposition_->communicator();
-  double mine = local_error.empty() ? -1.0 : static_cast<double>(comm.size() - comm.rank());
-  comm.max(&mine, 1);
-  if (mine < 0.0) return;
-  const int first = comm.size() - static_cast<int>(mine + 0.5);  // the lowest rank with an error
-  std::string message = local_error;
-  comm.broadcast(message, first);
-  throw CollectiveError(message + (comm.size() > 1 ? " (rank " + std::to_string(first) + ")" : ""));
-}
-
 void Simulation::sum_over_ranks(EnergyLedger* energy) {
   sums_.clear();
   for (const auto& b : boundaries_) b->pack_sums(sums_);
@@ -253,6 +252,70 @@ Simulation::ContactStatistics Simulation::contact_statistics() {
       (sums[0] > 0.0 && sums[4] > 0.0 && sums[2] > 0.0) ? (sums[3] / sums[4]) / (sums[2] / sums[0]) : 1.0;
   out.largest_overlap_ratio = largest;
   return out;
+}
+
+std::unique_ptr<Simulation> Simulation::gather_on_root() {
+  if (!decomposition_) return nullptr;
+  Communicator& comm = decomposition_->communicator();
+  std::vector<char> mine;
+  const std::uint64_t n_own = n_owned_;
+  mine.resize(sizeof n_own);
+  std::memcpy(mine.data(), &n_own, sizeof n_own);
+  for (std::size_t i = 0; i < n_owned_; ++i) DomainDecomposition::pack_grain(mine, particles_, i);
+  // the contacts once: a pair with a ghost from the rank of its lower id
+  const PairList& pairs = neighbours_.pairs();
+  std::vector<IdPairHistory> histories;
+  if (pairs.row_start.size() == particles_.size() + 1)
+    for (std::uint32_t i = 0; i < n_owned_; ++i)
+      for (std::uint32_t k = pairs.row_start[i]; k < pairs.row_start[i + 1]; ++k) {
+        const std::uint32_t j = pairs.partner[k], a = particles_.id[i], b = particles_.id[j];
+        if (!pairs.history[k].active() || (j >= n_owned_ && b < a)) continue;
+        histories.push_back(a < b ? IdPairHistory{a, b, pairs.history[k]} : IdPairHistory{b, a, pairs.history[k].reversed()});
+      }
+  const std::size_t at = mine.size();
+  mine.resize(at + histories.size() * sizeof(IdPairHistory));
+  if (!histories.empty()) std::memcpy(static_cast<void*>(mine.data() + at), histories.data(), histories.size() * sizeof(IdPairHistory));
+  const std::vector<std::vector<char>> parts = comm.gather(mine, 0);
+  if (comm.rank() != 0) return nullptr;
+  ParticleStore gathered;
+  std::vector<IdPairHistory> all_histories;
+  for (const auto& part : parts) {
+    std::uint64_t count = 0;
+    std::memcpy(&count, part.data(), sizeof count);
+    const std::size_t end = DomainDecomposition::unpack_grains(part, sizeof count, count, gathered);
+    const std::size_t n_histories = (part.size() - end) / sizeof(IdPairHistory);
+    const std::size_t first = all_histories.size();
+    all_histories.resize(first + n_histories);
+    if (n_histories > 0)
+      std::memcpy(static_cast<void*>(all_histories.data() + first), part.data() + end, n_histories * sizeof(IdPairHistory));
+  }
+  // by id: the same order whatever the rank count
+  std::vector<std::uint32_t> by_id(gathered.size());
+  for (std::uint32_t i = 0; i < by_id.size(); ++i) by_id[i] = i;
+  std::sort(by_id.begin(), by_id.end(), [&](std::uint32_t x, std::uint32_t y) { return gathered.id[x] < gathered.id[y]; });
+  gathered.permute(by_id);
+  SimulationSettings settings = settings_;
+  settings.timestep = dt_;
+  settings.threads = threads_;
+  settings.skin = neighbours_.skin();
+  auto copy = std::make_unique<Simulation>(std::move(gathered), materials_, settings);
+  copy->set_clock(time_, step_);
+  copy->rebuild_now();
+  std::unordered_map<std::uint64_t, const ContactHistory*> history_of;
+  for (const auto& h : all_histories) history_of[(std::uint64_t(h.id_a) << 32) | h.id_b] = &h.history;
+  PairList& list = copy->pair_list();
+  const ParticleStore& p = copy->particles();
+  for (std::uint32_t i = 0; i + 1 < list.row_start.size(); ++i)
+    for (std::uint32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
+      const std::uint32_t a = p.id[i], b = p.id[list.partner[k]];
+      const auto it = history_of.find(a < b ? (std::uint64_t(a) << 32) | b : (std::uint64_t(b) << 32) | a);
+      if (it == history_of.end()) continue;
+      list.history[k] = a < b ? *it->second : it->second->reversed();
+      list.touching[k] = 1;
+    }
+  copy->restore_energy(energy_);
+  copy->restore_monitor_state(monitor_state());
+  return copy;
 }
 
 std::uint64_t Simulation::memory_bytes_total() {
@@ -382,7 +445,7 @@ void Simulation::finish_step() {
     double values[2] = {error.empty() ? -1.0 : static_cast<double>(comm.size() - comm.rank()), max2};
     comm.max(values, 2);
     global_max_displacement2_ = values[1];
-    if (values[0] > 0.0) agree_on_error(error);
+    if (values[0] > 0.0) comm.throw_together(error);
   }
   time_ += dt_;
   ++step_;

@@ -140,7 +140,7 @@ bool TriangleSurface::grid_cell_of(const Vec3& x, std::size_t& cell) const {
   return true;
 }
 
-void TriangleSurface::refresh_candidates(const ParticleStore& particles, double skin) {
+void TriangleSurface::refresh_candidates(const ParticleStore& particles, double skin, std::size_t n_owned) {
   double largest_radius = 0.0;
   for (double r : particles.radius) largest_radius = std::max(largest_radius, r);
   // A particle is a candidate until the next rebuild, which comes before any
@@ -151,7 +151,7 @@ void TriangleSurface::refresh_candidates(const ParticleStore& particles, double 
   candidate_start_.assign(1, 0);
   candidate_triangles_.clear();
   if (!triangles_.empty()) {
-    for (std::size_t i = 0; i < particles.size(); ++i) {
+    for (std::size_t i = 0; i < std::min(n_owned, particles.size()); ++i) {
       const Vec3& x = particles.position[i];
       std::size_t cell = 0;
       if (!grid_cell_of(x, cell)) continue;
@@ -174,7 +174,39 @@ void TriangleSurface::refresh_candidates(const ParticleStore& particles, double 
 
 void TriangleSurface::on_rebuild(const RebuildContext& context) {
   history_.renumber(context.new_slot_of_old);
-  refresh_candidates(context.particles, context.skin);
+  if (context.arrived != nullptr && !context.arrived->empty()) {  // grains from another rank, with their contacts
+    auto& entries = history_.entries();
+    for (const auto& a : *context.arrived) entries.push_back({a.slot, 0u, {a.history, a.normal, a.feature}});
+    std::sort(entries.begin(), entries.end(), [](const auto& x, const auto& y) { return x.slot < y.slot; });
+  }
+  refresh_candidates(context.particles, context.skin, context.owned());
+}
+
+void TriangleSurface::collect_history(std::vector<BoundaryHistoryEntry>& out) const {
+  for (const auto& e : history_.entries()) out.push_back({e.slot, e.state.triangle, e.state.history, e.state.normal});
+}
+
+void TriangleSurface::pack_sums(std::vector<double>& values) const {
+  for (const Vec3& f : vertex_forces_) values.insert(values.end(), {f.x(), f.y(), f.z()});
+  values.insert(values.end(), vertex_stiffness_.begin(), vertex_stiffness_.end());
+  values.insert(values.end(), {sums_.force.x(), sums_.force.y(), sums_.force.z(), sums_.contacts, sums_.normal_force,
+                               sums_.tunnel_events, sums_.step_work});
+}
+
+void TriangleSurface::unpack_sums(const double*& cursor) {
+  for (Vec3& f : vertex_forces_) {
+    f = Vec3(cursor[0], cursor[1], cursor[2]);
+    cursor += 3;
+  }
+  for (double& s : vertex_stiffness_) s = *cursor++;
+  const double local_work = sums_.step_work;
+  sums_.force = Vec3(cursor[0], cursor[1], cursor[2]);
+  sums_.contacts = cursor[3];
+  sums_.normal_force = cursor[4];
+  sums_.tunnel_events = cursor[5];
+  sums_.step_work = cursor[6];
+  cursor += 7;
+  work_on_particles_ += sums_.step_work - local_work;  // the whole run's work, as every rank's
 }
 
 double TriangleSurface::displacement_since_rebuild() const {
@@ -346,6 +378,8 @@ void TriangleSurface::interact(ParticleStore& particles, const MaterialTable& ma
   std::fill(vertex_forces_.begin(), vertex_forces_.end(), Vec3::Zero());
   std::fill(vertex_stiffness_.begin(), vertex_stiffness_.end(), 0.0);
   contacts_.clear();
+  sums_ = Sums{};
+  sums_.tunnel_events = static_cast<double>(n_tunnel_events_);
   if (candidates_.empty() || triangles_.empty()) {
     history_.entries().clear();
     contact_couples_.clear();
@@ -439,15 +473,14 @@ void TriangleSurface::interact(ParticleStore& particles, const MaterialTable& ma
       energy->rolling_dissipated += e.rolling_slip;
       energy->boundary_work += e.work_on_particle;
       work_on_particles_ += e.work_on_particle;
+      sums_.step_work += e.work_on_particle;
     }
+    sums_.force += contact.force_on_surface;
+    sums_.normal_force += contact.normal_force;
   }
+  sums_.contacts = static_cast<double>(n_contacts);
+  sums_.tunnel_events = static_cast<double>(n_tunnel_events_);
   history_.entries().swap(next_history_);
-}
-
-Vec3 TriangleSurface::total_force() const {
-  Vec3 sum = Vec3::Zero();
-  for (const SurfaceContact& contact : contacts_) sum += contact.force_on_surface;
-  return sum;
 }
 
 Vec3 TriangleSurface::total_moment(const Vec3& origin) const {

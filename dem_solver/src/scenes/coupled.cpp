@@ -14,6 +14,14 @@ CoupledSoil::CoupledSoil(const SceneSettings& settings, const Packing& packing)
       stand_in_radius_(settings.pipe_radius),
       front_opening_radius_(settings.front_opening_radius) {
   apply_pull_guards(settings, *model_.simulation);
+  // Under an MPI launcher the box is cut among the ranks (one rank
+  // included: the same code path); every rank built the whole scene.
+  if (launched_by_mpi() && mpi_built()) {
+    const Box box = model_.box->box();
+    model_.simulation->distribute(std::make_unique<DomainDecomposition>(
+        Communicator::world(), Vec3(box.lower[0], box.lower[1], box.lower[2]),
+        Vec3(box.upper[0], box.upper[1], box.upper[2])));
+  }
 }
 
 CoupledSoil::Tube CoupledSoil::tube_of(const std::vector<double>& coordinates) {
@@ -73,7 +81,7 @@ void CoupledSoil::refuse_grains_inside(const std::vector<double>& coordinates, c
   }
   if (!(r_min > 0.0) || r_max > 1.5 * r_min) return;
   const ParticleStore& particles = model_.simulation->particles();
-  for (std::size_t i = 0; i < particles.size(); ++i) {
+  for (std::size_t i = 0; i < model_.simulation->n_owned(); ++i) {
     const Vec3& p = particles.position[i];
     const double radial = std::hypot(p.y() - y, p.z() - z);
     if (p.x() < x_min || p.x() > x_max || radial >= r_min) continue;
@@ -107,8 +115,19 @@ void CoupledSoil::attach_interface(const std::vector<std::int64_t>& triangles,
     }
   }
   const Tube tube = tube_of(coordinates);
-  refuse_surface_unlike_stand_in(coordinates, tube);
-  refuse_grains_inside(coordinates, tube);
+  if (!model_.simulation->distributed()) {
+    refuse_surface_unlike_stand_in(coordinates, tube);
+    refuse_grains_inside(coordinates, tube);
+  } else {  // a grain inside the pipe is on one rank: every rank stops with its reason
+    std::string error;
+    try {
+      refuse_surface_unlike_stand_in(coordinates, tube);
+      refuse_grains_inside(coordinates, tube);
+    } catch (const std::invalid_argument& e) {
+      error = e.what();
+    }
+    Communicator::world().throw_together(error);
+  }
   if (front_opening_radius_ > 0.0) {
     PlanarWall& front = model_.box->wall(2);
     front.set_opening(Vec3(front.point().x(), tube.y, tube.z), front_opening_radius_);

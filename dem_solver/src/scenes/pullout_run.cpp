@@ -28,16 +28,19 @@ PulloutSoilRun::PulloutSoilRun(const SceneSettings& settings, CoupledSoil& soil,
       sides_by_stress_(settings.stress_controlled_sides),
       front_by_stress_(settings.stress_controlled_front),
       leading_end_(reference_coordinates),
-      // Snapshots for the soil displacement field and the contact network of
-      // paper Figures 15-16: after the first step, at the pull start, at each
-      // [dem.output] snapshots_at leading-end displacement, and at the end.
-      snapshots_(results / "snapshots"),  // creates `results` too, before series_ opens its CSV
       snapshot_schedule_(settings.snapshots_at),
-      soil_stress_(interface_radius(reference_coordinates)),
-      series_(results / "dem_interface.csv", results / "dem_interface.h5",
-              {"time", "force_x", "force_y", "force_z", "n_contacts", "normal_force_sum", "top_stress",
-               "side_stress_y_min", "side_stress_y_max", "front_stress", "tunnelled", "leading_end_displacement",
-               "largest_overlap_ratio"}) {
+      soil_stress_(interface_radius(reference_coordinates)) {
+  if (Communicator::world().rank() == 0) {  // the files: rank 0's (one rank when not distributed)
+    // Snapshots for the soil displacement field and the contact network of
+    // paper Figures 15-16: after the first step, at the pull start, at each
+    // [dem.output] snapshots_at leading-end displacement, and at the end.
+    snapshots_.emplace(results / "snapshots");  // creates `results` too, before series_ opens its CSV
+    series_.emplace(results / "dem_interface.csv", results / "dem_interface.h5",
+                    std::vector<std::string>{"time", "force_x", "force_y", "force_z", "n_contacts",
+                                             "normal_force_sum", "top_stress", "side_stress_y_min",
+                                             "side_stress_y_max", "front_stress", "tunnelled",
+                                             "leading_end_displacement", "largest_overlap_ratio"});
+  }
   loop_.announced_step = soil.stable_timestep();
   loop_.record_every = std::max<std::uint64_t>(1, std::uint64_t(settings.record_interval / dt));
   // The soil's side of the coupled energy balance (tools/pullout_report.py):
@@ -47,8 +50,17 @@ PulloutSoilRun::PulloutSoilRun(const SceneSettings& settings, CoupledSoil& soil,
   if (settings.energy_balance) {
     soil.simulation().set_energy_tracking(true);
     soil.interface().reset_work_on_particles();
-    energy_series_.emplace(results / "dem_energy.csv", results / "dem_energy.h5", energy_series_columns());
+    if (writes()) energy_series_.emplace(results / "dem_energy.csv", results / "dem_energy.h5", energy_series_columns());
   }
+}
+
+void PulloutSoilRun::snapshot(const std::string& reason) {
+  Simulation& simulation = soil_.simulation();
+  const std::unique_ptr<Simulation> whole = simulation.gather_on_root();  // distributed: the run on rank 0
+  if (!writes()) return;
+  const Simulation& scene = whole ? *whole : simulation;
+  snapshots_->write(scene, {reason, loop_.leading_end_displacement}, &soil_.interface());
+  soil_stress_.observe(scene, reason, loop_.leading_end_displacement);
 }
 
 void PulloutSoilRun::hold_walls_at_pull_start(double time) {
@@ -68,16 +80,16 @@ void PulloutSoilRun::hold_walls_at_pull_start(double time) {
 }
 
 void PulloutSoilRun::record(double time) {
+  if (!writes()) return;  // every number below is the whole run's on every rank
   TriangleSurface& interface = soil_.interface();
   const Vec3 f = interface.total_force();
   // The sum of the contact normal forces on the pipe: |force_x| / normal_force_sum is
   // the friction coefficient the interface mobilises (tan 40 deg = 0.84 at full slip).
-  double normal_sum = 0.0;
-  for (const SurfaceContact& c : interface.contacts()) normal_sum += c.normal_force;
+  const double normal_sum = interface.normal_force_sum();
   BoxScene& box = soil_.box();
   const std::array<double, 2> sides = box.side_stresses();
-  series_.record({time, f.x(), f.y(), f.z(), double(interface.n_contacts()), normal_sum, box.top_stress(), sides[0],
-                  sides[1], box.front_stress(), double(interface.n_tunnelled()), loop_.leading_end_displacement,
+  series_->record({time, f.x(), f.y(), f.z(), double(interface.n_contacts()), normal_sum, box.top_stress(), sides[0],
+                  sides[1], box.front_stress(), double(interface.tunnelled_in_run()), loop_.leading_end_displacement,
                   soil_.simulation().largest_overlap_seen().overlap.ratio});
   if (energy_series_) {
     std::vector<double> row{time};
@@ -91,22 +103,25 @@ void PulloutSoilRun::after_step(std::uint64_t n, double time, const double* posi
   loop_.leading_end_displacement = leading_end_.displacement(positions);
   hold_walls_at_pull_start(time);
   if (const std::string reason = snapshot_schedule_.after_step(loop_.leading_end_displacement);
-      snapshots_on_ && !reason.empty()) {
-    snapshots_.write(soil_.simulation(), {reason, loop_.leading_end_displacement}, &soil_.interface());
-    soil_stress_.observe(soil_.simulation(), reason, loop_.leading_end_displacement);
-  }
+      snapshots_on_ && !reason.empty())
+    snapshot(reason);
   if (n % loop_.record_every == 0 || n + 1 == n_steps) record(time);
 }
 
 void PulloutSoilRun::finish() {
-  series_.close();
+  if (series_) series_->close();
   if (energy_series_) energy_series_->close();
   if (snapshots_on_) {
-    snapshots_.write(soil_.simulation(), {"end", loop_.leading_end_displacement}, &soil_.interface());
-    soil_stress_.observe(soil_.simulation(), "end", loop_.leading_end_displacement);
-    soil_stress_.write(results_ / "dem_summary.json", results_ / "dem_interface.h5");
+    snapshot("end");
+    if (writes()) soil_stress_.write(results_ / "dem_summary.json", results_ / "dem_interface.h5");
   }
-  save_state(soil_.simulation(), results_ / "dem_state.h5");
+  if (!soil_.simulation().distributed()) {
+    save_state(soil_.simulation(), results_ / "dem_state.h5");
+  } else if (writes()) {
+    std::cout << "fdcosim-dem: dem_state.h5 is not written by a DEM on several ranks (the boundaries' contact "
+                 "histories are spread over them); the last snapshot holds every grain and contact"
+              << std::endl;
+  }
 }
 
 }  // namespace fdcosim::dem

@@ -16,6 +16,7 @@
 #include "fdcosim/dem/scenes/box_scenes.hpp"
 #include "fdcosim/dem/scenes/pullout_checkpoint.hpp"
 #include "fdcosim/dem/scenes/pullout_run.hpp"
+#include "fdcosim/dem/scenes/rank_link.hpp"
 #include "fdcosim/dem/io/state_io.hpp"
 #include "fdcosim/protocol/participant_link.hpp"
 
@@ -48,14 +49,17 @@ constexpr double kInterfaceStepMargin = 10.0;
 // The run's step against its stable step, and what the neighbour search
 // cost (a wide grading shortens the step and lengthens the search: the hard
 // case `wide-grading`, docs/stability.md).
-void report_run_cost(const Simulation& simulation, std::uint64_t n_steps, std::chrono::duration<double> elapsed) {
+void report_run_cost(Simulation& simulation, std::uint64_t n_steps, std::chrono::duration<double> elapsed) {
   const auto& radius = simulation.particles().radius;
   const auto [smallest, largest] = std::minmax_element(radius.begin(), radius.end());
+  const std::uint64_t n_grains = simulation.n_particles_total();  // collective when distributed
+  const double stable = simulation.stable_timestep(), p_wave = simulation.p_wave_timestep(),
+               contact = simulation.contact_timestep();
   const NeighbourSearch& search = simulation.neighbours();
   std::cout << "fdcosim-dem: " << n_steps << " steps of " << simulation.timestep() << " s in " << elapsed.count()
-            << " s; stable step " << simulation.stable_timestep() << " s ([dem] timestep_safety x the smaller of the "
-            << "p-wave step " << simulation.p_wave_timestep() << " s and the contact step "
-            << simulation.contact_timestep() << " s); grains " << radius.size() << ", radii "
+            << " s; stable step " << stable << " s ([dem] timestep_safety x the smaller of the "
+            << "p-wave step " << p_wave << " s and the contact step " << contact << " s); grains " << n_grains
+            << ", radii "
             << *smallest << " to " << *largest << " m (1:" << *largest / *smallest << "); neighbour search "
             << search.n_rebuilds() << " rebuilds in " << search.rebuild_seconds() << " s ("
             << 100.0 * search.rebuild_seconds() / std::max(elapsed.count(), 1e-12) << " % of the run), "
@@ -82,9 +86,18 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
     packing = packing_of(generated);
   }
   CoupledSoil soil(settings, packing);
-  protocol::ParticipantLink link(protocol::Role::dem, endpoint, "fdcosim-dem", FDCOSIM_VERSION, link_options);
+  // Rank 0 speaks to the coupler for all ranks (rank_link.hpp).
+  Communicator& world = Communicator::world();
+  RankLink link(world, world.rank() == 0 ? std::make_unique<protocol::ParticipantLink>(
+                                               protocol::Role::dem, endpoint, "fdcosim-dem", FDCOSIM_VERSION,
+                                               link_options)
+                                         : nullptr);
+  if (soil.simulation().distributed())
+    std::cout << "fdcosim-dem: " << world.size() << " ranks, subdomains "
+              << soil.simulation().decomposition()->dims()[0] << " x " << soil.simulation().decomposition()->dims()[1]
+              << " x " << soil.simulation().decomposition()->dims()[2] << " (x, y, z)" << std::endl;
   try {
-    const protocol::StartInfo start = link.hello(soil.stable_timestep(), nullptr);
+    const protocol::StartInfo start = link.hello(soil.stable_timestep());
     soil.attach_interface(start.triangles, start.vertex_coordinates);
     if (!start.vertex_masses.empty() && settings.interface_step_limit) soil.set_vertex_masses(start.vertex_masses);
     soil.set_timestep(link.dt());
@@ -100,6 +113,9 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
     std::uint64_t first_step = 0;
     double t = 0.0;
     if (start.resumed()) {
+      if (soil.simulation().distributed())
+        throw std::runtime_error("a DEM on several MPI ranks cannot resume from a checkpoint yet: resume with "
+                                 "[dem] ranks = 1");
       read_pullout_checkpoint(start.resume_file, start.resume_step, start.resume_time, run);
       first_step = start.resume_step;
       t = start.resume_time;
@@ -109,14 +125,18 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
     const auto run_start = std::chrono::steady_clock::now();
     for (std::uint64_t n = first_step; n < link.n_steps(); ++n) {
       // The state at the start of step n, before any of its work.
-      if (const auto request = link.checkpoint_due(n))
+      if (const auto request = link.checkpoint_due(n)) {
+        if (soil.simulation().distributed())
+          throw std::runtime_error("a DEM on several MPI ranks does not write checkpoints yet: run with [dem] "
+                                   "ranks = 1, or without [checkpoint]");
         link.report_checkpoint(n, t, write_pullout_checkpoint(request->directory, n, t, run));
+      }
       // The grains' own forces of step n while the FE computes the positions
       // of t_n (coupler/README.md, "overlap"); a timestep change reaches the
       // DEM a step early for this.
       soil.set_timestep(link.dt_at(n));
       soil.prepare_step();
-      const protocol::PositionsData p = link.receive_positions(n, t);
+      const RankLink::Positions p = link.receive_positions(n, t);
       if (p.positions.size() != 3 * soil.interface().n_vertices() || p.velocities.size() != p.positions.size()) {
         throw std::runtime_error("positions of " + std::to_string(p.positions.size() / 3) + " vertices for an interface of " +
                                  std::to_string(soil.interface().n_vertices()));
@@ -160,8 +180,8 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
     run.finish();
     return 0;
   } catch (const protocol::PeerStopped& stopped) {
-    save_state(soil.simulation(), out / "dem_state.h5");  // keep what was computed
-    std::cerr << "fdcosim-dem: error: " << stopped.what() << "\n";
+    if (!soil.simulation().distributed()) save_state(soil.simulation(), out / "dem_state.h5");  // keep what was computed
+    if (world.rank() == 0) std::cerr << "fdcosim-dem: error: " << stopped.what() << "\n";
     return 1;
   } catch (const protocol::CouplingError&) {
     throw;

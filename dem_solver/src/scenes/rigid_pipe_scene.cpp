@@ -61,9 +61,7 @@ int run(const SceneSettings& s, const std::filesystem::path& out) {
     // The pull force is what holds the pipe against the soil's drag: minus
     // the axial force the particles exert on it.
     const double pull_force = -pipe.total_force().dot(axis);
-    double normal_sum = 0.0;
-    for (const SurfaceContact& c : pipe.contacts()) normal_sum += c.normal_force;
-    series.record({simulation.time() - t0, displacement, pull_force, normal_sum, model.box->top_stress(),
+    series.record({simulation.time() - t0, displacement, pull_force, pipe.normal_force_sum(), model.box->top_stress(),
                    double(pipe.n_contacts()), double(pipe.n_tunnelled())});
     if (pull_force > peak) {
       peak = pull_force;

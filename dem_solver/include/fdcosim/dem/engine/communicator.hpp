@@ -94,6 +94,10 @@ class Communicator {
   bool any(bool value);
   void broadcast(void* data, std::size_t bytes, int root);
   void broadcast(std::string& text, int root);
+  /// Every rank throws CollectiveError with `local_error` of the lowest rank
+  /// that has one (empty: none; then nothing happens), so that a check that
+  /// fails on one rank stops all of them at the same point.
+  void throw_together(const std::string& local_error);
   /// On `root`, the bytes of every rank in rank order; elsewhere empty.
   std::vector<std::vector<char>> gather(const std::vector<char>& mine, int root);
   void barrier();

@@ -114,6 +114,14 @@ class DomainDecomposition {
   /// them as ghosts and updates this rank's ghosts (every step).
   void forward(ParticleStore& particles);
 
+  /// A grain as it travels between ranks (id, material, radius, inverse
+  /// mass and inertia, position, velocity, angular velocity), appended...
+  static void pack_grain(std::vector<char>& buffer, const ParticleStore& particles, std::size_t slot);
+  /// ...and `count` of them read from `at` onwards into `particles`; returns
+  /// where they end.
+  static std::size_t unpack_grains(const std::vector<char>& buffer, std::size_t at, std::size_t count,
+                                   ParticleStore& particles);
+
   std::size_t n_ghosts() const { return n_ghosts_; }
   /// Busiest rank's grain count over the mean, at the last rebuild.
   double imbalance() const { return imbalance_; }

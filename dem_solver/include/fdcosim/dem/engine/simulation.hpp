@@ -117,6 +117,13 @@ class Simulation {
   ContactStatistics contact_statistics();
   /// Bytes held by all ranks (collective when distributed).
   std::uint64_t memory_bytes_total();
+  /// The whole run as one undistributed simulation on rank 0 (nullptr on the
+  /// others; collective): every rank's grains in the order of their ids,
+  /// their contacts' histories, the clock, the energy ledger and the
+  /// monitors, without the boundaries. The outputs that read a whole scene
+  /// (snapshots, the soil stress) read it, so a distributed run writes what
+  /// one rank would. Not distributed: nullptr (read this simulation itself).
+  std::unique_ptr<Simulation> gather_on_root();
 
   const ParticleStore& particles() const { return particles_; }
   /// For edits between steps (positions, radii, velocities). Call
@@ -249,9 +256,6 @@ class Simulation {
   void rebuild_distributed(const std::vector<char>* keep);
   /// The threads' halo buffers to the new row ranges, their displacements zeroed.
   void fit_scratch_to_ranges();
-  /// Distributed: every rank throws `local_error` of the lowest rank that
-  /// has one (empty: none), so that no rank is left waiting in a collective.
-  void agree_on_error(const std::string& local_error);
   /// Distributed: the boundaries' reactions, the step's energy and the
   /// tunnelling count summed over the ranks.
   void sum_over_ranks(EnergyLedger* energy);

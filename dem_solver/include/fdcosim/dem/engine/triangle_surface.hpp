@@ -141,7 +141,16 @@ class TriangleSurface : public Boundary {
   void add_contact_forces(ParticleStore& particles, const StepContext& context) override;
   void advance(const ParticleStore& particles, const StepContext& context) override;
   Vec3 force() const override { return total_force(); }
-  std::size_t n_contacts() const override { return contacts_.size(); }
+  /// This step's contacts (the whole run's when distributed: the sum over the ranks).
+  std::size_t n_contacts() const override { return static_cast<std::size_t>(sums_.contacts + 0.5); }
+  /// Σ F_N over this step's contacts, N (the ranks' sum when distributed).
+  double normal_force_sum() const { return sums_.normal_force; }
+  /// Particles that crossed the surface since the start (the ranks' sum when
+  /// distributed; n_tunnelled() is this rank's).
+  std::size_t tunnelled_in_run() const { return static_cast<std::size_t>(sums_.tunnel_events + 0.5); }
+  void collect_history(std::vector<BoundaryHistoryEntry>& out) const override;
+  void pack_sums(std::vector<double>& values) const override;
+  void unpack_sums(const double*& cursor) override;
   std::size_t n_tunnelled() const override { return n_tunnel_events_; }
   /// The work the surface's motion has done on the particles since the
   /// simulation's energy bookkeeping started (J; its part of the ledger's
@@ -154,22 +163,26 @@ class TriangleSurface : public Boundary {
 
   /// The same without a Simulation (tests): candidates are the particles
   /// within the surface's bounding box grown by max radius + skin.
-  void refresh_candidates(const ParticleStore& particles, double skin);
+  /// Only slots [0, n_owned) are candidates (a distributed run's own grains).
+  void refresh_candidates(const ParticleStore& particles, double skin,
+                          std::size_t n_owned = static_cast<std::size_t>(-1));
   /// Finds this step's contacts among the candidates, evaluates the contact
   /// law and adds the forces and torques to the particles, the forces to the
   /// vertices; `energy` may be null.
   void interact(ParticleStore& particles, const MaterialTable& materials, double dt,
                 std::int64_t step, EnergyLedger* energy = nullptr);
 
-  /// Results of the last interact().
+  /// Results of the last interact() (the ranks' sums when distributed).
   const std::vector<Vec3>& vertex_forces() const { return vertex_forces_; }
   /// Per vertex, S_v = sum over the contacts of N_v max(K_N, K_T): the
   /// Gershgorin row sum of the contact springs seen by the vertex's motion
   /// (the block N_v N_w (K_N n n^T + K_T (I - n n^T)) has norm N_v N_w
   /// max(K_N, K_T), and the N_w of a contact sum to 1), N/m.
   const std::vector<double>& vertex_stiffness() const { return vertex_stiffness_; }
+  /// This rank's contacts of the last step.
   const std::vector<SurfaceContact>& contacts() const { return contacts_; }
-  Vec3 total_force() const;
+  /// The soil's force on the surface (the ranks' sum when distributed).
+  Vec3 total_force() const { return sums_.force; }
   /// Moment of the contact forces about `origin` (Σ x_c × F_c, equal to
   /// Σ x_i × F_i of the vertex forces) plus the contact couples.
   Vec3 total_moment(const Vec3& origin) const;
@@ -247,6 +260,11 @@ class TriangleSurface : public Boundary {
   };
   std::vector<ContactEnergy> contact_energy_;
   double work_on_particles_ = 0.0;
+  // What the ranks sum in a step (this rank's until unpack_sums replaces them).
+  struct Sums {
+    Vec3 force = Vec3::Zero();
+    double contacts = 0.0, normal_force = 0.0, tunnel_events = 0.0, step_work = 0.0;
+  } sums_;
   std::vector<TunnelEvent> tunnel_events_;  // the first ones, kept for the report
   std::size_t n_tunnel_events_ = 0;
 };

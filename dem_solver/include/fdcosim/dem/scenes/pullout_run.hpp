@@ -18,6 +18,11 @@
 // the pipe on the grains). finish() closes the series (their .h5), writes
 // the last snapshot, dem_summary.json and dem_state.h5.
 // pullout_checkpoint.hpp writes and reads all of it for a resumed run.
+//
+// A distributed DEM (domain_decomposition.hpp): every rank runs this, rank 0
+// alone writes the files; what they hold is summed over the ranks (the
+// interface's forces and contacts, the walls, the energy) or gathered on
+// rank 0 (the snapshots' grains and contacts, the soil stress).
 #pragma once
 
 #include "fdcosim/dem/io/output.hpp"
@@ -62,26 +67,29 @@ class PulloutSoilRun {
 
   CoupledSoil& soil() { return soil_; }
   PulloutLoopState& loop() { return loop_; }
-  TimeSeries& interface_series() { return series_; }
+  TimeSeries& interface_series() { return *series_; }
   /// Null without [dem.output] energy_balance.
   TimeSeries* energy_series() { return energy_series_ ? &*energy_series_ : nullptr; }
-  SnapshotWriter& snapshots() { return snapshots_; }
+  SnapshotWriter& snapshots() { return *snapshots_; }
   SnapshotSchedule& snapshot_schedule() { return snapshot_schedule_; }
   SoilStressSummary& soil_stress() { return soil_stress_; }
 
  private:
   void hold_walls_at_pull_start(double time);
   void record(double time);
+  /// A snapshot and the soil stress at it (collective when distributed).
+  void snapshot(const std::string& reason);
+  bool writes() const { return series_.has_value(); }
 
   CoupledSoil& soil_;
   std::filesystem::path results_;
   bool snapshots_on_, sides_by_stress_, front_by_stress_;
   LeadingEnd leading_end_;
   PulloutLoopState loop_;
-  SnapshotWriter snapshots_;
+  std::optional<SnapshotWriter> snapshots_;  // rank 0's
   SnapshotSchedule snapshot_schedule_;
   SoilStressSummary soil_stress_;
-  TimeSeries series_;
+  std::optional<TimeSeries> series_;  // rank 0's
   std::optional<TimeSeries> energy_series_;
 };
 
