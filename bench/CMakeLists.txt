@@ -5,7 +5,7 @@
 # (cmake/fdcosim_build_options.cmake).
 add_compile_options(${FDCOSIM_BUILD_OPTIONS})
 
-foreach(dir coupler dem fe)
+foreach(dir coupler dem fe mpi)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -44,7 +44,7 @@ CHAMBER_R_MAX = 0.0125
 CHAMBER_SKIN = 0.00105
 DEFAULT_RANKS = (8, 64, 512)
 DEFAULT_NETWORKS = ("InfiniBand-class:100:1.5", "Ethernet:10:20")
-ALLREDUCES_PER_STEP = 2  # the walls' sums and the rebuild test's maximum
+ALLREDUCES_PER_STEP = 2  # the walls' sums; the rebuild test's largest displacement with the error flag
 MESSAGES_PER_CUT_AXIS = 2  # one per face: the ghosts' motion down, then up (DomainDecomposition::forward)
 
 

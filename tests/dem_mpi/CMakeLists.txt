@@ -2,6 +2,9 @@
 # (its own main, MPI initialised), run by ctest under mpirun on 1 to 4 ranks
 # (oversubscribed: the tests check the answer, not the speed), one OpenMP
 # thread per rank. Open MPI refuses to run as root unless told; CI runs as root.
+# The chamber's performance model (bench/mpi/network_model.py) needs no MPI
+# (fdcosim_python_test: tests/CMakeLists.txt).
+fdcosim_python_test(dem_mpi.network_model mpi 60 test_network_model.py ${PROJECT_SOURCE_DIR}/bench)
 if(NOT FDCOSIM_MPI)
   return()
 endif()
