@@ -41,6 +41,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "dem"))
@@ -80,6 +81,13 @@ def read_packing_geometry(path):
     skin = 0.1 * r_min
     return {"box": box, "particles": n, "r_min": r_min, "r_max": r_max, "skin": skin,
             "reach": 2.0 * r_max + skin}
+
+
+def source_commit():
+    """The commit of the checkout this script is in, or None outside a git checkout."""
+    out = subprocess.run(["git", "-C", HERE, "rev-parse", "--short", "HEAD"], stdout=subprocess.PIPE,
+                         stderr=subprocess.DEVNULL, text=True)
+    return out.stdout.strip() if out.returncode == 0 else None
 
 
 def usable_cores():
@@ -170,6 +178,8 @@ def main():
     if os.geteuid() == 0:  # Open MPI refuses to start as root unless told
         dem_bench.ENV.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     cores = usable_cores()
+    started = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())
+    load_start = os.getloadavg()[0]
     tiles = args.weak_tiles_per_rank
     weak_1, weak_2 = "%dk" % (tiles * 20), "%dk" % (2 * tiles * 20)
     configurations = [
@@ -203,6 +213,7 @@ def main():
     finally:
         shutil.rmtree(folder, ignore_errors=True)
 
+    load_end = os.getloadavg()[0]
     by_name = {c.name: c for c in configurations}
     rate = {c.name: c.median("particle_steps_per_s") for c in configurations}
     plain_on = {c.packing: c.name for c in configurations if not c.mpi and c.threads == 1}
@@ -221,6 +232,8 @@ def main():
     print("\nfdcosim-dem MPI scaling, anchor scene (bench/anchor), %d timed steps after %d warm-up steps, "
           "%d runs each (medians; min-max), %d usable cores, OMP_WAIT_POLICY=%s, mpirun --bind-to %s"
           % (args.steps, args.warmup, args.repeats, cores, args.wait_policy, args.bind_to))
+    print("started %s at commit %s, load average %.2f at the start, %.2f at the end"
+          % (started, source_commit() or "(not a git checkout)", load_start, load_end))
     if any(c.ranks * c.threads > cores for c in configurations):
         print("NOTE: some configurations use more cores than this process may run on: their speed is not a "
               "scaling figure")
@@ -270,7 +283,8 @@ def main():
     result = {
         "settings": {"steps": args.steps, "warmup": args.warmup, "repeats": args.repeats, "cores": cores,
                      "wait_policy": args.wait_policy, "bind_to": args.bind_to,
-                     "weak_tiles_per_rank": tiles},
+                     "weak_tiles_per_rank": tiles, "started": started, "commit": source_commit(),
+                     "load_average_start": load_start, "load_average_end": load_end},
         "packings": packings,
         "configurations": [{"name": c.name, "group": c.group, "packing": c.packing, "ranks": c.ranks,
                             "threads": c.threads, "mpirun": c.mpi, "reference": c.reference,
