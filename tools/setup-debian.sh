@@ -12,6 +12,7 @@ packages=(
   libzmq3-dev cppzmq-dev  # the coupling transport
   libhdf5-dev             # every output file, traces, saved states
   zlib1g-dev              # CRC-32 checksums of checkpoint files
+  libopenmpi-dev openmpi-bin  # the DEM on several MPI ranks (mpirun)
   libgtest-dev            # the test suite
   libtomlplusplus-dev     # case files (TOML)
   nlohmann-json3-dev      # JSON results (summary.json, fe_summary.json, dem_summary.json)
