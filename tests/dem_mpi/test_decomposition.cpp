@@ -27,12 +27,16 @@
 #include <fdcosim/dem/engine/planar_wall.hpp>
 #include <fdcosim/dem/engine/simulation.hpp>
 #include <fdcosim/dem/engine/triangle_surface.hpp>
+#include <fdcosim/dem/io/hdf5_file.hpp>
+#include <fdcosim/dem/io/state_io.hpp>
 
 #include "dem_test_scenes.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -292,6 +296,50 @@ TEST(Decomposition, PulledPipeEqualsOneRankToRoundOff) {
   EXPECT_LE(difference, 10.0 * roundoff);
   EXPECT_LE(std::abs(drag.x() - one_drag), 10.0 * std::abs(perturbed_drag - one_drag) + 1e-12 * std::abs(one_drag));
   EXPECT_EQ(sim->boundary(6).n_contacts(), one_sim->boundary(6).n_contacts());
+}
+
+// A state saved by a distributed run loads on one rank and on the same
+// ranks, and either continues as the run that was not interrupted did, to
+// the same round-off bound (saving makes the run rebuild its neighbour list
+// at the next step, which changes its sums' order as a rank count does).
+// The file holds the grains in the order of their ids, whatever the ranks.
+TEST(Decomposition, StateSavedOnRanksRestartsOnOneRankAndOnTheRanks) {
+  const std::string path = "/tmp/fdcosim_test_mpi_state_" + std::to_string(world().size()) + ".h5";
+  auto straight = make_bed(1, true);
+  straight->distribute(std::make_unique<DomainDecomposition>(world(), kLower, kUpper));
+  straight->run(kSteps);
+  const Summary uninterrupted = summarise(*straight);
+  auto saving = make_bed(1, true);
+  saving->distribute(std::make_unique<DomainDecomposition>(world(), kLower, kUpper));
+  saving->run(kSteps / 2);
+  save_state(*saving, path);
+  auto restarted = make_bed(1, true);
+  restarted->distribute(std::make_unique<DomainDecomposition>(world(), kLower, kUpper));
+  load_state(*restarted, path);
+  restarted->run(kSteps - kSteps / 2);
+  const Summary on_ranks = summarise(*restarted);
+  if (world().rank() != 0) return;
+  {  // the file's grains: every one, in the order of their ids
+    const Hdf5File file(path, Hdf5File::Mode::read);
+    const std::vector<std::uint64_t> ids = file.read_uint64("/state/particles/id");
+    ASSERT_EQ(ids.size(), uninterrupted.grains.size());
+    EXPECT_TRUE(std::is_sorted(ids.begin(), ids.end()));
+  }
+  auto alone = make_bed(1, true);
+  load_state(*alone, path);
+  alone->run(kSteps - kSteps / 2);
+  const Summary on_one = summarise(*alone);
+  const Summary one = run_alone(1), perturbed = run_alone(1, true);
+  const double roundoff = largest_position_difference(one, perturbed);
+  std::printf("ranks %d, state saved at step %d: restarted on one rank %.3e radii, on %d ranks %.3e radii from the "
+              "run not interrupted (1 ulp: %.3e)\n",
+              world().size(), kSteps / 2, largest_position_difference(uninterrupted, on_one), world().size(),
+              largest_position_difference(uninterrupted, on_ranks), roundoff);
+  EXPECT_LE(largest_position_difference(uninterrupted, on_one), 10.0 * roundoff);
+  EXPECT_LE(largest_position_difference(uninterrupted, on_ranks), 10.0 * roundoff);
+  EXPECT_NEAR(on_one.energy.kinetic(), uninterrupted.energy.kinetic(),
+              10.0 * std::abs(perturbed.energy.kinetic() - one.energy.kinetic()) + 1e-12);
+  std::remove(path.c_str());
 }
 
 TEST(Decomposition, OneRankUnderMpiIsThePlainRunBitForBit) {

@@ -55,7 +55,8 @@ void PlanarWall::on_rebuild(const RebuildContext& context) {
   previous_slots_.clear();
   previous_history_.clear();
   for (std::size_t k = 0; k < candidates_.size(); ++k) {
-    if (!history_[k].active()) continue;
+    // a slot past the old order's end: the particles were replaced (a state read)
+    if (!history_[k].active() || candidates_[k] >= context.new_slot_of_old.size()) continue;
     const std::uint32_t slot = context.new_slot_of_old[candidates_[k]];
     if (slot == kRemovedSlot) continue;
     previous_slots_.push_back(slot);

@@ -140,6 +140,17 @@ void Simulation::distribute(std::unique_ptr<DomainDecomposition> decomposition) 
   global_max_displacement2_ = 0.0;
 }
 
+void Simulation::distribute_whole_scene() {
+  if (!decomposition_) throw std::logic_error("Simulation::distribute_whole_scene: not distributed");
+  double r_max = 0.0;
+  for (double r : particles_.radius) r_max = std::max(r_max, r);
+  decomposition_->distribute(particles_, 2.0 * r_max + neighbours_.skin());
+  n_owned_ = particles_.size();
+  histories_stale_ = true;
+  rebuild_requested_ = true;
+  global_max_displacement2_ = 0.0;
+}
+
 // The distributed rebuild: the contacts' histories by grain id, the
 // exchange (migrants with their histories, new ghosts), the re-sort, the
 // boundaries' candidates with the histories that came along.
@@ -147,7 +158,7 @@ void Simulation::rebuild_distributed(const std::vector<char>* keep) {
   const std::size_t n_own = n_owned_;
   std::vector<IdPairHistory> pair_history;
   const PairList& pairs = neighbours_.pairs();
-  if (pairs.row_start.size() == particles_.size() + 1) {
+  if (!histories_stale_ && pairs.row_start.size() == particles_.size() + 1) {
     for (std::uint32_t i = 0; i < n_own; ++i) {
       if (keep != nullptr && !(*keep)[i]) continue;
       for (std::uint32_t k = pairs.row_start[i]; k < pairs.row_start[i + 1]; ++k) {
@@ -164,7 +175,8 @@ void Simulation::rebuild_distributed(const std::vector<char>* keep) {
     }
   }
   std::vector<std::vector<BoundaryHistoryEntry>> boundary_history(boundaries_.size());
-  for (std::size_t b = 0; b < boundaries_.size(); ++b) boundaries_[b]->collect_history(boundary_history[b]);
+  if (!histories_stale_)
+    for (std::size_t b = 0; b < boundaries_.size(); ++b) boundaries_[b]->collect_history(boundary_history[b]);
   double r_max = 0.0;
   for (std::size_t i = 0; i < n_own; ++i) r_max = std::max(r_max, particles_.radius[i]);
   r_max = decomposition_->communicator().max(r_max);
@@ -180,7 +192,8 @@ void Simulation::rebuild_distributed(const std::vector<char>* keep) {
   // old slot -> slot after the exchange -> slot after the sort
   std::vector<std::uint32_t> new_slot_of_old(exchanged.slot_of_old.size(), kRemovedSlot);
   for (std::size_t k = 0; k < new_slot_of_old.size(); ++k)
-    if (exchanged.slot_of_old[k] != kRemovedSlot) new_slot_of_old[k] = sorted[exchanged.slot_of_old[k]];
+    if (!histories_stale_ && exchanged.slot_of_old[k] != kRemovedSlot) new_slot_of_old[k] = sorted[exchanged.slot_of_old[k]];
+  histories_stale_ = false;
   for (std::size_t b = 0; b < boundaries_.size(); ++b) {
     std::vector<BoundaryHistoryEntry>& arrived = exchanged.arrived[b];
     for (auto& entry : arrived) entry.slot = sorted[entry.slot];

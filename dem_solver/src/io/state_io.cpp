@@ -6,6 +6,7 @@
 #include "fdcosim/dem/engine/triangle_surface.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <string>
 #include <unordered_map>
 
@@ -120,18 +121,32 @@ EnergyLedger read_energy(const Hdf5File& file) {
 
 // ---- boundaries -----------------------------------------------------------
 
-void save_planar(Hdf5File& file, const std::string& group, PlanarWall& wall,
-                 const ParticleStore& particles) {
+// A boundary's contact histories keyed by grain id (a distributed run's
+// gathered from every rank): what the file holds of them.
+struct IdHistory {
+  std::uint64_t id;
+  std::uint32_t feature;
+  ContactHistory history;
+  Vec3 normal;
+};
+
+std::vector<IdHistory> histories_by_id(const Boundary& boundary, const ParticleStore& particles) {
+  std::vector<BoundaryHistoryEntry> entries;
+  boundary.collect_history(entries);
+  std::vector<IdHistory> out;
+  out.reserve(entries.size());
+  for (const auto& e : entries) out.push_back({particles.id[e.slot], e.feature, e.history, e.normal});
+  return out;
+}
+
+void save_planar(Hdf5File& file, const std::string& group, PlanarWall& wall, const std::vector<IdHistory>& histories) {
   file.write(group + "/point", std::vector<double>{wall.point().x(), wall.point().y(), wall.point().z()});
   file.write(group + "/velocity",
              std::vector<double>{wall.velocity().x(), wall.velocity().y(), wall.velocity().z()});
-  HistoryColumns columns;
-  const auto& candidates = wall.candidates();
-  const auto& history = wall.candidate_history();
-  for (std::size_t k = 0; k < candidates.size(); ++k) {
-    if (!history[k].active()) continue;  // what a rebuild carries over
-    columns.keys.push_back(particles.id[candidates[k]]);
-    columns.add(history[k]);
+  HistoryColumns columns;  // the active ones: what a rebuild carries over (collect_history)
+  for (const IdHistory& h : histories) {
+    columns.keys.push_back(h.id);
+    columns.add(h.history);
   }
   columns.write(file, group + "/history", 1);
 }
@@ -143,12 +158,23 @@ void load_planar(const Hdf5File& file, const std::string& group, PlanarWall& wal
   wall.set_velocity(Vec3(velocity.at(0), velocity.at(1), velocity.at(2)));
 }
 
+// A distributed run: a rank takes the histories of its own grains (slots
+// below n_owned) and leaves the others' to their ranks.
+bool elsewhere(const std::unordered_map<std::uint32_t, std::uint32_t>& slots, std::uint64_t id, std::size_t n_owned,
+               bool distributed) {
+  if (!distributed) return false;
+  const auto found = slots.find(static_cast<std::uint32_t>(id));
+  return found == slots.end() || found->second >= n_owned;
+}
+
 void load_planar_history(const Hdf5File& file, const std::string& group, PlanarWall& wall,
-                         const std::unordered_map<std::uint32_t, std::uint32_t>& slots) {
+                         const std::unordered_map<std::uint32_t, std::uint32_t>& slots, std::size_t n_owned,
+                         bool distributed) {
   const HistoryColumns columns = HistoryColumns::read(file, group + "/history");
   const auto& candidates = wall.candidates();
   auto& history = wall.candidate_history();
   for (std::size_t k = 0; k < columns.keys.size(); ++k) {
+    if (elsewhere(slots, columns.keys[k], n_owned, distributed)) continue;
     const std::uint32_t slot = lookup(slots, columns.keys[k], file.path());
     const auto it = std::lower_bound(candidates.begin(), candidates.end(), slot);
     if (it == candidates.end() || *it != slot) {
@@ -199,16 +225,16 @@ void load_servo(const Hdf5File& file, const std::string& group, ServoWall& wall)
 }
 
 void save_surface(Hdf5File& file, const std::string& group, TriangleSurface& surface,
-                  const ParticleStore& particles) {
+                  const std::vector<IdHistory>& histories) {
   file.write(group + "/vertex_positions", flatten(surface.positions()), 3);
   file.write(group + "/vertex_velocities", flatten(surface.velocities()), 3);
   HistoryColumns columns;
   std::vector<Vec3> normals;
-  for (const auto& entry : surface.history().entries()) {
-    columns.keys.push_back(particles.id[entry.slot]);
-    columns.keys.push_back(entry.state.triangle);
-    columns.add(entry.state.history);
-    normals.push_back(entry.state.normal);
+  for (const IdHistory& h : histories) {
+    columns.keys.push_back(h.id);
+    columns.keys.push_back(h.feature);  // the triangle of the last step
+    columns.add(h.history);
+    normals.push_back(h.normal);
   }
   columns.write(file, group + "/history", 2);
   file.write(group + "/history/normal", flatten(normals), 3);
@@ -223,7 +249,8 @@ void load_surface_vertices(const Hdf5File& file, const std::string& group, Trian
 }
 
 void load_surface_history(const Hdf5File& file, const std::string& group, TriangleSurface& surface,
-                          const std::unordered_map<std::uint32_t, std::uint32_t>& slots) {
+                          const std::unordered_map<std::uint32_t, std::uint32_t>& slots, std::size_t n_owned,
+                          bool distributed) {
   const HistoryColumns columns = HistoryColumns::read(file, group + "/history");
   const std::vector<Vec3> normals = unflatten(file.read_doubles(group + "/history/normal"),
                                               columns.twisting.size(), group + "/history/normal",
@@ -231,6 +258,7 @@ void load_surface_history(const Hdf5File& file, const std::string& group, Triang
   auto& entries = surface.history().entries();
   entries.clear();
   for (std::size_t k = 0; k < normals.size(); ++k) {
+    if (elsewhere(slots, columns.keys[2 * k], n_owned, distributed)) continue;
     SurfaceContactState state;
     state.history = columns.at(k);
     state.normal = normals[k];
@@ -276,22 +304,48 @@ Simulation::MonitorState read_monitors(const Hdf5File& file) {
 
 // A boundary's counts kept over the run (tunnelled grains, the interface's
 // work on the grains): the run's outputs and its tunnelling guard read them.
-void save_counters(Hdf5File& file, const std::string& group, Boundary& boundary) {
-  if (auto* wall = dynamic_cast<PlanarWall*>(&boundary)) {
-    file.set_attribute(group, "n_tunnelled", std::uint64_t(wall->n_tunnelled()));
-    file.set_attribute(group, "first_tunnelling", wall->first_tunnelling());
-  }
+// A distributed run's are the ranks' sums and the events of all of them.
+struct BoundaryCounters {
+  std::uint64_t n_tunnelled = 0;
+  std::string first_tunnelling;
+  double work_on_particles = 0.0;
+  std::vector<TunnelEvent> events;
+};
+
+BoundaryCounters counters_of(Boundary& boundary) {
+  BoundaryCounters c;
+  c.n_tunnelled = boundary.n_tunnelled();
+  c.first_tunnelling = boundary.first_tunnelling();
   if (auto* surface = dynamic_cast<TriangleSurface*>(&boundary)) {
-    file.set_attribute(group, "work_on_particles", surface->work_on_particles());
-    file.set_attribute(group, "n_tunnel_events", std::uint64_t(surface->n_tunnel_events()));
+    c.work_on_particles = surface->work_on_particles();
+    c.events = surface->tunnel_events();
+  }
+  return c;
+}
+
+void save_counters(Hdf5File& file, const std::string& group, Boundary& boundary, const BoundaryCounters& c) {
+  if (dynamic_cast<PlanarWall*>(&boundary) != nullptr) {
+    file.set_attribute(group, "n_tunnelled", c.n_tunnelled);
+    file.set_attribute(group, "first_tunnelling", c.first_tunnelling);
+  }
+  if (dynamic_cast<TriangleSurface*>(&boundary) != nullptr) {
+    file.set_attribute(group, "work_on_particles", c.work_on_particles);
+    file.set_attribute(group, "n_tunnel_events", c.n_tunnelled);
     std::vector<std::uint64_t> events;  // particle id, triangle, step
-    for (const TunnelEvent& e : surface->tunnel_events())
-      events.insert(events.end(), {e.particle_id, e.triangle, std::uint64_t(e.step)});
+    for (const TunnelEvent& e : c.events) events.insert(events.end(), {e.particle_id, e.triangle, std::uint64_t(e.step)});
     file.write(group + "/tunnel_events", events, 3);
   }
 }
 
-void load_counters(const Hdf5File& file, const std::string& group, Boundary& boundary) {
+// A distributed run: the counts and events on rank 0 (the ranks sum them),
+// the work on the grains (the whole run's) on every rank.
+void load_counters(const Hdf5File& file, const std::string& group, Boundary& boundary, bool counting_rank) {
+  if (!counting_rank) {
+    if (auto* wall = dynamic_cast<PlanarWall*>(&boundary)) wall->restore_tunnelling(0, "");
+    if (auto* surface = dynamic_cast<TriangleSurface*>(&boundary))
+      surface->restore_counters(file.attribute_double(group, "work_on_particles"), 0, {});
+    return;
+  }
   if (auto* wall = dynamic_cast<PlanarWall*>(&boundary)) {
     wall->restore_tunnelling(std::size_t(file.attribute_uint64(group, "n_tunnelled")),
                              file.attribute_text(group, "first_tunnelling"));
@@ -321,14 +375,33 @@ const char* kind_of(Boundary& boundary) {
 
 }  // namespace
 
-void save_state(Simulation& simulation, const std::filesystem::path& path) {
+namespace {
+
+// The file: `grains` holds the particles and their pair histories (the run
+// itself, or a distributed run gathered on rank 0), `scene` the boundaries
+// (their geometry is the same on every rank), `histories` and `counters`
+// theirs, by boundary.
+// `by_id`: the grains in the order of their ids (a distributed run's file,
+// the same whatever the rank count), else in their slots' order (a run's
+// own, from which a restart rebuilds the same neighbour list).
+void write_state(const std::filesystem::path& path, Simulation& grains, Simulation& scene,
+                 const std::vector<std::vector<IdHistory>>& histories, const std::vector<BoundaryCounters>& counters,
+                 bool by_id) {
   Hdf5File file(path, Hdf5File::Mode::create);
-  const ParticleStore& p = simulation.particles();
+  ParticleStore ordered;
+  if (by_id) {
+    ordered = grains.particles();
+    std::vector<std::uint32_t> order(ordered.size());
+    for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return ordered.id[x] < ordered.id[y]; });
+    ordered.permute(order);
+  }
+  const ParticleStore& p = by_id ? ordered : grains.particles();
   file.ensure_group("/state/particles");
   file.set_attribute("/state", "format", kFormat);
-  file.set_attribute("/state", "time", simulation.time());
-  file.set_attribute("/state", "step", std::int64_t(simulation.step_index()));
-  file.set_attribute("/state", "dt", simulation.timestep());
+  file.set_attribute("/state", "time", scene.time());
+  file.set_attribute("/state", "step", std::int64_t(scene.step_index()));
+  file.set_attribute("/state", "dt", scene.timestep());
   file.write("/state/particles/position", flatten(p.position), 3);
   file.write("/state/particles/velocity", flatten(p.velocity), 3);
   file.write("/state/particles/angular_velocity", flatten(p.angular_velocity), 3);
@@ -339,33 +412,108 @@ void save_state(Simulation& simulation, const std::filesystem::path& path) {
   file.write("/state/particles/id", widen(p.id));
 
   // Sphere–sphere histories, the active ones (those a rebuild carries over).
-  const PairList& pairs = simulation.pair_list();
+  const PairList& pairs = grains.pair_list();
+  const ParticleStore& in_slots = grains.particles();
   HistoryColumns columns;
   for (std::size_t i = 0; i + 1 < pairs.row_start.size(); ++i) {
     for (std::uint32_t k = pairs.row_start[i]; k < pairs.row_start[i + 1]; ++k) {
       if (!pairs.history[k].active()) continue;
-      columns.keys.push_back(p.id[i]);
-      columns.keys.push_back(p.id[pairs.partner[k]]);
+      columns.keys.push_back(in_slots.id[i]);
+      columns.keys.push_back(in_slots.id[pairs.partner[k]]);
       columns.add(pairs.history[k]);
     }
   }
   columns.write(file, "/state/pairs", 2);
 
   file.ensure_group("/state/boundaries");
-  file.set_attribute("/state/boundaries", "count", std::int64_t(simulation.n_boundaries()));
-  for (std::size_t b = 0; b < simulation.n_boundaries(); ++b) {
-    Boundary& boundary = simulation.boundary(b);
+  file.set_attribute("/state/boundaries", "count", std::int64_t(scene.n_boundaries()));
+  for (std::size_t b = 0; b < scene.n_boundaries(); ++b) {
+    Boundary& boundary = scene.boundary(b);
     const std::string group = boundary_group(b);
     file.ensure_group(group);
     file.set_attribute(group, "name", boundary.name());
     file.set_attribute(group, "kind", std::string(kind_of(boundary)));
     if (auto* servo = dynamic_cast<ServoWall*>(&boundary)) save_servo(file, group, *servo);
-    if (auto* wall = dynamic_cast<PlanarWall*>(&boundary)) save_planar(file, group, *wall, p);
-    if (auto* surface = dynamic_cast<TriangleSurface*>(&boundary)) save_surface(file, group, *surface, p);
-    save_counters(file, group, boundary);
+    if (auto* wall = dynamic_cast<PlanarWall*>(&boundary)) save_planar(file, group, *wall, histories[b]);
+    if (auto* surface = dynamic_cast<TriangleSurface*>(&boundary)) save_surface(file, group, *surface, histories[b]);
+    save_counters(file, group, boundary, counters[b]);
   }
-  write_energy(file, simulation.energy());
-  write_monitors(file, simulation.monitor_state());
+  write_energy(file, scene.energy());
+  write_monitors(file, scene.monitor_state());
+}
+
+// A distributed run: the grains gathered on rank 0, the boundaries'
+// histories and counters of every rank; rank 0 writes (collective).
+void save_distributed_state(Simulation& simulation, const std::filesystem::path& path) {
+  Communicator& comm = Communicator::world();
+  const std::unique_ptr<Simulation> whole = simulation.gather_on_root();
+  std::vector<char> mine;
+  for (std::size_t b = 0; b < simulation.n_boundaries(); ++b)
+    for (const IdHistory& h : histories_by_id(simulation.boundary(b), simulation.particles())) {
+      const std::uint64_t boundary = b;
+      const std::size_t at = mine.size();
+      mine.resize(at + sizeof boundary + sizeof h);
+      std::memcpy(mine.data() + at, &boundary, sizeof boundary);
+      std::memcpy(static_cast<void*>(mine.data() + at + sizeof boundary), &h, sizeof h);
+    }
+  const auto parts = comm.gather(mine, 0);
+  std::vector<BoundaryCounters> counters;
+  for (std::size_t b = 0; b < simulation.n_boundaries(); ++b) {
+    BoundaryCounters c = counters_of(simulation.boundary(b));
+    c.n_tunnelled = comm.sum(c.n_tunnelled);
+    // the first tunnelling and the events kept: rank 0's, then the others' in rank order
+    std::vector<char> text(c.first_tunnelling.begin(), c.first_tunnelling.end());
+    std::vector<char> events(c.events.size() * sizeof(TunnelEvent));
+    if (!c.events.empty()) std::memcpy(events.data(), c.events.data(), events.size());
+    const auto texts = comm.gather(text, 0);
+    const auto all_events = comm.gather(events, 0);
+    if (comm.rank() == 0) {
+      c.first_tunnelling.clear();
+      for (const auto& t : texts)
+        if (c.first_tunnelling.empty() && !t.empty()) c.first_tunnelling.assign(t.begin(), t.end());
+      c.events.clear();
+      for (const auto& e : all_events) {
+        const std::size_t n = e.size() / sizeof(TunnelEvent), first = c.events.size();
+        c.events.resize(first + n);
+        if (n > 0) std::memcpy(static_cast<void*>(c.events.data() + first), e.data(), e.size());
+      }
+    }
+    counters.push_back(std::move(c));
+  }
+  if (comm.rank() == 0) {
+    std::vector<std::vector<IdHistory>> histories(simulation.n_boundaries());
+    const std::size_t record = sizeof(std::uint64_t) + sizeof(IdHistory);
+    for (const auto& part : parts)
+      for (std::size_t at = 0; at + record <= part.size(); at += record) {
+        std::uint64_t boundary;
+        IdHistory h;
+        std::memcpy(&boundary, part.data() + at, sizeof boundary);
+        std::memcpy(static_cast<void*>(&h), part.data() + at + sizeof boundary, sizeof h);
+        histories.at(boundary).push_back(h);
+      }
+    for (auto& list : histories)  // the order of the ids: the same file whatever the rank count
+      std::sort(list.begin(), list.end(), [](const IdHistory& x, const IdHistory& y) {
+        return x.id != y.id ? x.id < y.id : x.feature < y.feature;
+      });
+    write_state(path, *whole, simulation, histories, counters, true);
+  }
+  comm.barrier();  // the file is complete when any rank goes on
+}
+
+}  // namespace
+
+void save_state(Simulation& simulation, const std::filesystem::path& path) {
+  if (simulation.distributed()) {
+    save_distributed_state(simulation, path);
+  } else {
+    std::vector<std::vector<IdHistory>> histories;
+    std::vector<BoundaryCounters> counters;
+    for (std::size_t b = 0; b < simulation.n_boundaries(); ++b) {
+      histories.push_back(histories_by_id(simulation.boundary(b), simulation.particles()));
+      counters.push_back(counters_of(simulation.boundary(b)));
+    }
+    write_state(path, simulation, simulation, histories, counters, false);
+  }
   simulation.particles_changed();  // see the header: both runs rebuild now
 }
 
@@ -421,6 +569,9 @@ void load_state(Simulation& simulation, const std::filesystem::path& path) {
   p.torque.assign(n, Vec3::Zero());
   simulation.set_timestep(file.attribute_double("/state", "dt"));
   simulation.set_clock(file.attribute_double("/state", "time"), file.attribute_int64("/state", "step"));
+  // A distributed run: every rank read the whole state and keeps its own grains.
+  const bool distributed = simulation.distributed();
+  if (distributed) simulation.distribute_whole_scene();
 
   // Boundaries' geometry first (the rebuild picks candidates from it).
   for (std::size_t b = 0; b < n_boundaries; ++b) {
@@ -435,9 +586,13 @@ void load_state(Simulation& simulation, const std::filesystem::path& path) {
   simulation.rebuild_now();
 
   const auto slots = slot_of_id(p);
+  const std::size_t n_owned = simulation.n_owned();
   const HistoryColumns pairs_saved = HistoryColumns::read(file, "/state/pairs");
   PairList& pairs = simulation.pair_list();
   for (std::size_t k = 0; k < pairs_saved.twisting.size(); ++k) {
+    if (distributed && elsewhere(slots, pairs_saved.keys[2 * k], n_owned, true) &&
+        elsewhere(slots, pairs_saved.keys[2 * k + 1], n_owned, true))
+      continue;  // neither grain is this rank's
     std::uint32_t a = lookup(slots, pairs_saved.keys[2 * k], path);
     std::uint32_t b = lookup(slots, pairs_saved.keys[2 * k + 1], path);
     ContactHistory history = pairs_saved.at(k);
@@ -464,11 +619,12 @@ void load_state(Simulation& simulation, const std::filesystem::path& path) {
   for (std::size_t b = 0; b < n_boundaries; ++b) {
     const std::string group = boundary_group(b);
     Boundary& boundary = simulation.boundary(b);
-    if (auto* wall = dynamic_cast<PlanarWall*>(&boundary)) load_planar_history(file, group, *wall, slots);
+    if (auto* wall = dynamic_cast<PlanarWall*>(&boundary))
+      load_planar_history(file, group, *wall, slots, n_owned, distributed);
     if (auto* surface = dynamic_cast<TriangleSurface*>(&boundary)) {
-      load_surface_history(file, group, *surface, slots);
+      load_surface_history(file, group, *surface, slots, n_owned, distributed);
     }
-    if (format >= 2) load_counters(file, group, boundary);
+    if (format >= 2) load_counters(file, group, boundary, !distributed || Communicator::world().rank() == 0);
   }
   simulation.restore_energy(read_energy(file));
   if (format >= 2) simulation.restore_monitor_state(read_monitors(file));

@@ -115,13 +115,7 @@ void PulloutSoilRun::finish() {
     snapshot("end");
     if (writes()) soil_stress_.write(results_ / "dem_summary.json", results_ / "dem_interface.h5");
   }
-  if (!soil_.simulation().distributed()) {
-    save_state(soil_.simulation(), results_ / "dem_state.h5");
-  } else if (writes()) {
-    std::cout << "fdcosim-dem: dem_state.h5 is not written by a DEM on several ranks (the boundaries' contact "
-                 "histories are spread over them); the last snapshot holds every grain and contact"
-              << std::endl;
-  }
+  save_state(soil_.simulation(), results_ / "dem_state.h5");  // collective when distributed
 }
 
 }  // namespace fdcosim::dem

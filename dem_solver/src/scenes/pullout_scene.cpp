@@ -180,7 +180,7 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
     run.finish();
     return 0;
   } catch (const protocol::PeerStopped& stopped) {
-    if (!soil.simulation().distributed()) save_state(soil.simulation(), out / "dem_state.h5");  // keep what was computed
+    save_state(soil.simulation(), out / "dem_state.h5");  // keep what was computed (every rank is here)
     if (world.rank() == 0) std::cerr << "fdcosim-dem: error: " << stopped.what() << "\n";
     return 1;
   } catch (const protocol::CouplingError&) {

@@ -54,7 +54,8 @@ class ParticleKeyedHistory {
   void renumber(const std::vector<std::uint32_t>& new_slot_of_old) {
     std::size_t kept = 0;
     for (auto& entry : entries_) {
-      const std::uint32_t slot = new_slot_of_old[entry.slot];
+      // a slot past the old order's end: the particles were replaced (a state read)
+      const std::uint32_t slot = entry.slot < new_slot_of_old.size() ? new_slot_of_old[entry.slot] : kRemovedSlot;
       if (slot == kRemovedSlot) continue;
       entry.slot = slot;
       entries_[kept++] = entry;

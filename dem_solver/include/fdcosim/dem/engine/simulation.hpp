@@ -101,6 +101,11 @@ class Simulation {
   void distribute(std::unique_ptr<DomainDecomposition> decomposition);
   bool distributed() const { return decomposition_ != nullptr; }
   const DomainDecomposition* decomposition() const { return decomposition_.get(); }
+  /// The particles were replaced by a whole scene, the same on every rank (a
+  /// state file read by all): the cuts are placed anew, each rank keeps its
+  /// own grains, no contact history is carried (collective; the state's
+  /// reader puts the saved ones in after the rebuild).
+  void distribute_whole_scene();
   /// Own grains are slots [0, n_owned()), ghosts after (all slots when not distributed).
   std::size_t n_owned() const { return decomposition_ ? n_owned_ : particles_.size(); }
   /// Grains of the whole run (collective when distributed).
@@ -280,6 +285,7 @@ class Simulation {
   std::unique_ptr<DomainDecomposition> decomposition_;
   std::size_t n_owned_ = 0;
   double global_max_displacement2_ = 0.0;  // distributed: the ranks' max, after each step
+  bool histories_stale_ = false;           // distributed: the next rebuild carries no history
   std::size_t tunnelled_total_ = 0;          // distributed: over the ranks, after each step
   std::vector<double> sums_;                 // scratch of sum_over_ranks
   MaterialTable materials_;

@@ -42,12 +42,16 @@ class StateFileError : public std::runtime_error {
 };
 
 /// Writes the state (and asks `simulation` for a rebuild at its next step).
+/// A distributed run (collective): rank 0 writes the whole run, the grains
+/// in the order of their ids, so that the file does not depend on the rank
+/// count; it loads on any number of ranks.
 void save_state(Simulation& simulation, const std::filesystem::path& path);
 
 /// Reads a state into `simulation`, which must have been built with the same
 /// materials and the same boundaries in the same order (the scene code that
 /// made the saved run); its particles are replaced. Throws StateFileError
-/// naming what does not match.
+/// naming what does not match. A distributed `simulation` (collective):
+/// every rank reads the file and keeps its own grains and their histories.
 void load_state(Simulation& simulation, const std::filesystem::path& path);
 
 }  // namespace fdcosim::dem
