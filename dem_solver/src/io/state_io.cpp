@@ -480,6 +480,7 @@ void save_distributed_state(Simulation& simulation, const std::filesystem::path&
     }
     counters.push_back(std::move(c));
   }
+  std::string error;
   if (comm.rank() == 0) {
     std::vector<std::vector<IdHistory>> histories(simulation.n_boundaries());
     const std::size_t record = sizeof(std::uint64_t) + sizeof(IdHistory);
@@ -495,9 +496,13 @@ void save_distributed_state(Simulation& simulation, const std::filesystem::path&
       std::sort(list.begin(), list.end(), [](const IdHistory& x, const IdHistory& y) {
         return x.id != y.id ? x.id < y.id : x.feature < y.feature;
       });
-    write_state(path, *whole, simulation, histories, counters, true);
+    try {
+      write_state(path, *whole, simulation, histories, counters, true);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
   }
-  comm.barrier();  // the file is complete when any rank goes on
+  comm.throw_together(error);  // a failed write (a full disk) stops every rank; else the file is complete
 }
 
 }  // namespace

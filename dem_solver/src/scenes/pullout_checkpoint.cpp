@@ -200,7 +200,8 @@ RunPart::Series read_series(const Hdf5File& file, const std::string& name, const
 }
 
 // Opens the part and refuses one of another format, step, time or model.
-void check_part(const Hdf5File& file, std::uint64_t step, double time, const Simulation& simulation) {
+void check_part(const Hdf5File& file, std::uint64_t step, double time, const Simulation& simulation,
+                std::uint64_t n_grains) {
   const std::string& path = file.path().string();
   if (!file.exists(kRoot) || !file.has_attribute(kRoot, "format"))
     throw std::runtime_error(path + ": not a DEM checkpoint part (no " + kRoot + "@format)");
@@ -216,10 +217,10 @@ void check_part(const Hdf5File& file, std::uint64_t step, double time, const Sim
     message << path << ": " << kRoot << "@time is " << saved << " s, the resume is at " << time << " s";
     throw std::runtime_error(message.str());
   }
-  if (const std::uint64_t grains = file.size_of("/state/particles/id"); grains != simulation.particles().size())
+  if (const std::uint64_t grains = file.size_of("/state/particles/id"); grains != n_grains)
     throw std::runtime_error(path + ": /state/particles holds " + std::to_string(grains) +
-                             " grains, the model built from the case's packing " +
-                             std::to_string(simulation.particles().size()) + " (another packing or case)");
+                             " grains, the model built from the case's packing " + std::to_string(n_grains) +
+                             " (another packing or case)");
   if (const auto threads = file.attribute_int64(kRoot, "threads"); threads != simulation.threads())
     std::cerr << "fdcosim-dem: warning: " << path << " was written with " << threads << " threads, this run has "
               << simulation.threads() << ": the resumed run differs from the uninterrupted one at round-off level"
@@ -232,32 +233,46 @@ std::vector<std::filesystem::path> write_pullout_checkpoint(const std::filesyste
                                                             std::uint64_t step, double time, PulloutSoilRun& run) {
   const std::filesystem::path final_path = directory / kPulloutCheckpointFile;
   const std::filesystem::path partial = common::partial_path(final_path);
+  Simulation& simulation = run.soil().simulation();
+  const std::uint64_t n_grains = simulation.n_particles_total();  // collective when distributed
+  std::string error;
   try {
-    Simulation& simulation = run.soil().simulation();
-    save_state(simulation, partial);
-    {
-      Hdf5File file(partial, Hdf5File::Mode::append);
-      file.ensure_group(kRoot);
-      file.set_attribute(kRoot, "format", kPulloutCheckpointFormat);
-      file.set_attribute(kRoot, "step", std::uint64_t(step));
-      file.set_attribute(kRoot, "time", time);
-      file.set_attribute(kRoot, "threads", std::int64_t(simulation.threads()));
-      file.set_attribute(kRoot, "grains", std::uint64_t(simulation.particles().size()));
-      write_loop(file, run.loop());
-      write_schedule(file, run.snapshot_schedule().state());
-      write_snapshots(file, run.snapshots());
-      write_moment(file, kRoot + "/soil_stress/before_pull", run.soil_stress().before_pull());
-      write_moment(file, kRoot + "/soil_stress/pulled", run.soil_stress().pulled());
-      write_series(file, "dem_interface", run.interface_series());
-      if (TimeSeries* energy = run.energy_series()) write_series(file, "dem_energy", *energy);
-      file.flush();  // a full disk shows here, not in the destructor's close
+    save_state(simulation, partial);  // collective when distributed: rank 0 writes
+    if (run.writes()) {
+      {
+        Hdf5File file(partial, Hdf5File::Mode::append);
+        file.ensure_group(kRoot);
+        file.set_attribute(kRoot, "format", kPulloutCheckpointFormat);
+        file.set_attribute(kRoot, "step", std::uint64_t(step));
+        file.set_attribute(kRoot, "time", time);
+        file.set_attribute(kRoot, "threads", std::int64_t(simulation.threads()));
+        file.set_attribute(kRoot, "grains", n_grains);
+        write_loop(file, run.loop());
+        write_schedule(file, run.snapshot_schedule().state());
+        write_snapshots(file, run.snapshots());
+        write_moment(file, kRoot + "/soil_stress/before_pull", run.soil_stress().before_pull());
+        write_moment(file, kRoot + "/soil_stress/pulled", run.soil_stress().pulled());
+        write_series(file, "dem_interface", run.interface_series());
+        if (TimeSeries* energy = run.energy_series()) write_series(file, "dem_energy", *energy);
+        file.flush();  // a full disk shows here, not in the destructor's close
+      }
+      common::commit_file(partial, final_path);
     }
-    common::commit_file(partial, final_path);
-  } catch (const std::exception& error) {
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  if (simulation.distributed()) {  // rank 0's failure stops every rank with its reason
+    try {
+      Communicator::world().throw_together(error);
+    } catch (const CollectiveError& e) {
+      error = e.what();
+    }
+  }
+  if (!error.empty()) {
     std::error_code ignored;
-    std::filesystem::remove(partial, ignored);
+    if (run.writes()) std::filesystem::remove(partial, ignored);
     throw std::runtime_error("the DEM's checkpoint part " + final_path.string() + " of step " +
-                             std::to_string(step) + " could not be written: " + error.what());
+                             std::to_string(step) + " could not be written: " + error);
   }
   return {final_path};
 }
@@ -265,18 +280,21 @@ std::vector<std::filesystem::path> write_pullout_checkpoint(const std::filesyste
 void read_pullout_checkpoint(const std::filesystem::path& file_path, std::uint64_t step, double time,
                              PulloutSoilRun& run) {
   Simulation& simulation = run.soil().simulation();
+  const std::uint64_t n_grains = simulation.n_particles_total();  // collective when distributed
   RunPart part;
+  // Every rank reads the loop's numbers and the state; rank 0, which writes
+  // the files, the series and the snapshots' record too.
   try {
     const Hdf5File file(file_path, Hdf5File::Mode::read);
-    check_part(file, step, time, simulation);
+    check_part(file, step, time, simulation, n_grains);
     part.loop = read_loop(file);
     part.schedule = read_schedule(file);
     read_snapshots(file, part);
     part.before_pull = read_moment(file, kRoot + "/soil_stress/before_pull");
     part.pulled = read_moment(file, kRoot + "/soil_stress/pulled");
-    part.interface_series = read_series(file, "dem_interface", run.interface_series());
+    if (run.writes()) part.interface_series = read_series(file, "dem_interface", run.interface_series());
     if (const TimeSeries* energy = run.energy_series()) part.energy_series = read_series(file, "dem_energy", *energy);
-    else if (file.exists(kRoot + "/series/dem_energy"))
+    else if (run.writes() && file.exists(kRoot + "/series/dem_energy"))
       throw std::runtime_error(file_path.string() + ": the run that wrote it kept the dem_energy series, this one does "
                                "not ([dem.output] energy_balance differs)");
   } catch (const Hdf5Error& error) {  // missing objects, a truncated or damaged file
@@ -292,6 +310,7 @@ void read_pullout_checkpoint(const std::filesystem::path& file_path, std::uint64
   run.loop() = part.loop;
   run.snapshot_schedule().restore(part.schedule);
   run.soil_stress().restore(std::move(part.before_pull), std::move(part.pulled));
+  if (!run.writes()) return;
   run.snapshots().resume(std::move(part.frames), std::move(part.first_positions));
   const auto restore = [&](TimeSeries& series, const RunPart::Series& saved, const std::string& name) {
     series.restore_rows(saved.columns);

@@ -113,9 +113,6 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
     std::uint64_t first_step = 0;
     double t = 0.0;
     if (start.resumed()) {
-      if (soil.simulation().distributed())
-        throw std::runtime_error("a DEM on several MPI ranks cannot resume from a checkpoint yet: resume with "
-                                 "[dem] ranks = 1");
       read_pullout_checkpoint(start.resume_file, start.resume_step, start.resume_time, run);
       first_step = start.resume_step;
       t = start.resume_time;
@@ -125,12 +122,8 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
     const auto run_start = std::chrono::steady_clock::now();
     for (std::uint64_t n = first_step; n < link.n_steps(); ++n) {
       // The state at the start of step n, before any of its work.
-      if (const auto request = link.checkpoint_due(n)) {
-        if (soil.simulation().distributed())
-          throw std::runtime_error("a DEM on several MPI ranks does not write checkpoints yet: run with [dem] "
-                                   "ranks = 1, or without [checkpoint]");
+      if (const auto request = link.checkpoint_due(n))  // collective when distributed: rank 0 writes
         link.report_checkpoint(n, t, write_pullout_checkpoint(request->directory, n, t, run));
-      }
       // The grains' own forces of step n while the FE computes the positions
       // of t_n (coupler/README.md, "overlap"); a timestep change reaches the
       // DEM a step early for this.

@@ -66,6 +66,8 @@ class PulloutSoilRun {
   void finish();
 
   CoupledSoil& soil() { return soil_; }
+  /// This rank writes the files (rank 0; the only rank when not distributed).
+  bool writes() const { return series_.has_value(); }
   PulloutLoopState& loop() { return loop_; }
   TimeSeries& interface_series() { return *series_; }
   /// Null without [dem.output] energy_balance.
@@ -79,7 +81,6 @@ class PulloutSoilRun {
   void record(double time);
   /// A snapshot and the soil stress at it (collective when distributed).
   void snapshot(const std::string& reason);
-  bool writes() const { return series_.has_value(); }
 
   CoupledSoil& soil_;
   std::filesystem::path results_;
