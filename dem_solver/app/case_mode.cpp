@@ -4,8 +4,10 @@
 #include "case_modes.hpp"
 
 #include "fdcosim/case/case_reader.hpp"
+#include "fdcosim/dem/engine/communicator.hpp"
 #include "fdcosim/dem/scenes/scene.hpp"
 
+#include <functional>
 #include <iostream>
 #include <map>
 #include <stdexcept>
@@ -56,6 +58,28 @@ std::filesystem::path output_dir(const casefile::CaseFile& file, const std::stri
   return section ? section->text("dir", "results/" + name, {}, "results folder") : "results/" + name;
 }
 
+// What is not distributed yet (a stage, a scene run alone: dem_solver/README.md,
+// "Several MPI ranks") runs on rank 0 alone, the others waiting for it, so
+// that N ranks never write the same files; its outcome is every rank's.
+int on_rank_zero(const std::function<int()>& work) {
+  Communicator& world = Communicator::world();
+  if (!world.distributed()) return work();
+  std::cout << "fdcosim-dem: this part is not distributed: rank 0 runs it, the other " << world.size() - 1
+            << " rank(s) wait" << std::endl;
+  std::string error;
+  int code = 0;
+  if (world.rank() == 0) {
+    try {
+      code = work();
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  }
+  world.throw_together(error);
+  world.broadcast(&code, sizeof code, 0);
+  return code;
+}
+
 }  // namespace
 
 int run_case(const std::vector<std::string>& args) {
@@ -70,15 +94,17 @@ int run_case(const std::vector<std::string>& args) {
   const std::filesystem::path out = output_dir(file, a.out);
   // A staged case (the launcher's stage pipeline) makes each stage first.
   if (!a.stage.empty()) {
-    scene.make_stage(file, a.stage, out);
-    return 0;
+    return on_rank_zero([&] {
+      scene.make_stage(file, a.stage, out);
+      return 0;
+    });
   }
   if (!a.endpoint.empty()) {
     CoupledRunInputs inputs{a.endpoint, {}};
     for (const auto& [name, dir] : a.stage_dirs) inputs.stage_dirs[name] = dir;
     return scene.run_coupled(file, inputs, out);
   }
-  return scene.run_alone(file, out);
+  return on_rank_zero([&] { return scene.run_alone(file, out); });
 }
 
 }  // namespace fdcosim::dem::app

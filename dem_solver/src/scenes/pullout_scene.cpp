@@ -80,6 +80,10 @@ int run_coupled_pullout(const SceneSettings& settings, const std::string& endpoi
     packing = read_packing(settings.packing_file);
     std::cout << "packing " << settings.packing_file.string() << ": " << packing.size() << " particles" << std::endl;
   } else {
+    if (Communicator::world().distributed())  // the packing's generation runs on one rank (README)
+      throw std::invalid_argument("a coupled DEM on " + std::to_string(Communicator::world().size()) +
+                                  " MPI ranks needs its packing made first: the launcher's stage \"packing\" "
+                                  "(fdcosim run), or [dem.packing] file");
     std::cout << "no [dem.packing] file: generating the packing first" << std::endl;
     SceneModel generated = generate_scene_packing(settings, out / "packing",
                                                   [](const std::string& line) { std::cout << line << std::endl; });
