@@ -94,6 +94,10 @@ int run_case(const std::vector<std::string>& args) {
   const std::filesystem::path out = output_dir(file, a.out);
   // A staged case (the launcher's stage pipeline) makes each stage first.
   if (!a.stage.empty()) {
+    if (scene.distributed_stages()) {
+      scene.make_stage(file, a.stage, out);
+      return 0;
+    }
     return on_rank_zero([&] {
       scene.make_stage(file, a.stage, out);
       return 0;

@@ -1,5 +1,7 @@
 #include "fdcosim/dem/scenes/box_scene.hpp"
 
+#include "fdcosim/dem/engine/communicator.hpp"
+
 #include <algorithm>
 #include <memory>
 #include <stdexcept>
@@ -112,7 +114,11 @@ Box BoxScene::box() const {
 double BoxScene::container_volume() const { return dem::container_volume(box(), pipe_region_); }
 
 double BoxScene::porosity(const Simulation& simulation) const {
-  return 1.0 - solid_volume(simulation.particles()) / container_volume();
+  double solid = 0.0;  // own grains (all when not distributed), summed over the ranks
+  const std::vector<double>& radius = simulation.particles().radius;
+  for (std::size_t i = 0; i < simulation.n_owned(); ++i) solid += 4.0 / 3.0 * 3.14159265358979323846 * radius[i] * radius[i] * radius[i];
+  if (simulation.distributed()) solid = Communicator::world().sum(solid);
+  return 1.0 - solid / container_volume();
 }
 
 double BoxScene::top_stress() const {

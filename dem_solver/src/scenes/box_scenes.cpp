@@ -372,6 +372,13 @@ SceneModel make_scene_model(const SceneSettings& s, const Packing& packing, bool
   return model;
 }
 
+void distribute_under_mpi(SceneModel& model) {
+  if (!launched_by_mpi() || !mpi_built()) return;
+  const Box box = model.box->box();
+  model.simulation->distribute(std::make_unique<DomainDecomposition>(
+      Communicator::world(), Vec3(box.lower[0], box.lower[1], box.lower[2]), Vec3(box.upper[0], box.upper[1], box.upper[2])));
+}
+
 Packing packing_of(const SceneModel& model) {
   Packing packing = packing_of(model.simulation->particles(), model.box->box());
   if (const WallMembrane* membrane = model.box->top().membrane()) packing.top_membrane_offsets = membrane->offsets();
@@ -383,15 +390,15 @@ namespace {
 // radial_profile.csv of a packing around a pipe: porosity, grain size and
 // stresses in 10 mm rings from the pipe's surface to the nearest wall, so
 // that a zoned packing's boundary can be inspected (radial_profile.hpp).
-void write_radial_profile(const SceneModel& model, const SceneSettings& s, const SceneSettings& grown,
-                          const TriangleSurface& pipe, const std::filesystem::path& out) {
+void write_radial_profile(const SceneModel& model, const Simulation& grains, const SceneSettings& s,
+                          const SceneSettings& grown, const TriangleSurface& pipe, const std::filesystem::path& out) {
   const double axis_y = grown.pipe_centre[0];
   const double axis_z = grown.pipe_centre[1] + pipe.vertical_offset();
   const Box& box = model.box->box();
   const double room = std::min({axis_y - box.lower[1], box.upper[1] - axis_y, axis_z - box.lower[2],
                                 box.upper[2] - axis_z});
   if (room <= s.pipe_radius + 0.01) return;
-  const auto bins = radial_profile(*model.simulation, axis_y, axis_z, s.pipe_radius, room, 0.01, box.lower[0],
+  const auto bins = radial_profile(grains, axis_y, axis_z, s.pipe_radius, room, 0.01, box.lower[0],
                                    box.upper[0]);
   std::ofstream csv(out / "radial_profile.csv");
   csv << "# rings about the pipe axis, from its surface to the nearest wall: r in m from the axis, "
@@ -434,6 +441,8 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
   Packing scaled = final_packing;
   for (double& r : scaled.radii) r *= cloud.radius_scale;
   SceneModel model = make_scene_model(grown, scaled, true, final_packing.box);
+  distribute_under_mpi(model);  // a distributed packing: every rank steps its part, rank 0 writes
+  const bool writes = Communicator::world().rank() == 0;
   std::ostringstream line;
   line << "cloud: " << final_packing.size() << " particles (d50 "
        << ParticleSizeDistribution(s.psd).diameter_at_fraction(0.5) * 1e3 << " mm) in a box "
@@ -445,7 +454,8 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
          << ParticleSizeDistribution(s.shell->psd).diameter_at_fraction(0.5) * 1e3 << " mm)";
   }
   log(line.str());
-  std::ofstream stages(out / "stages.csv");
+  std::ofstream stages;
+  if (writes) stages.open(out / "stages.csv");
   stages << "stage,step,time,porosity,mean_stress,vertical_stress,top_stress,bottom_stress,unbalanced,"
             "friction_deg,pipe_settlement,pipe_unbalanced\n";
   // A progress line at most once a second (the launcher shows it, with its
@@ -471,15 +481,24 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
                      log(describe(r));
                    },
                    tell);
+  // Distributed: the whole run on rank 0, which writes what one rank would.
+  const double porosity = model.box->porosity(*model.simulation);  // collective
+  const std::unique_ptr<Simulation> whole = model.simulation->gather_on_root();
+  const Simulation& grains = whole ? *whole : *model.simulation;
+  if (!writes) {
+    save_state(*model.simulation, out / "state.h5");  // collective
+    return model;
+  }
   {
     // The packing's state as its preparation left it: the coordination
     // number (grain-grain contacts per grain, rattlers counted) tells two
     // packings of one porosity apart.
-    const Simulation& sim = *model.simulation;
+    const Simulation& sim = grains;
+    const std::size_t pair_contacts = whole ? whole->contact_statistics().pair_contacts : sim.n_pair_contacts();
     std::ostringstream line;
-    line << std::setprecision(4) << "packed: " << sim.particles().size() << " grains, porosity "
-         << model.box->porosity(sim) << ", coordination number "
-         << 2.0 * double(sim.n_pair_contacts()) / double(std::max<std::size_t>(1, sim.particles().size()));
+    line << std::setprecision(4) << "packed: " << sim.particles().size() << " grains, porosity " << porosity
+         << ", coordination number "
+         << 2.0 * double(pair_contacts) / double(std::max<std::size_t>(1, sim.particles().size()));
     // The deepest contact: a load too heavy for the grains' stiffness shows
     // here first (the pull stops past [dem.pull] overlap_limit).
     const Simulation::LargestOverlap deepest = sim.largest_overlap();
@@ -490,7 +509,8 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
            << ", the linear contact law is stretched (the pull stops past overlap_limit = " << s.overlap_limit << ")";
     log(line.str());
   }
-  Packing result = packing_of(model);
+  Packing result = packing_of(grains.particles(), model.box->box());
+  if (const WallMembrane* membrane = model.box->top().membrane()) result.top_membrane_offsets = membrane->offsets();
   if (const TriangleSurface* pipe = model.box->pipe(); pipe != nullptr && s.pipe_settles) {
     // The coupled run builds the FE pipe at the case's axis: the packing is
     // saved in the frame in which the settled pipe is there, every grain and
@@ -507,7 +527,7 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
          << " m, grains and walls raised by " << raise * 1e3 << " mm";
     log(line.str());
   }
-  if (const TriangleSurface* pipe = model.box->pipe()) write_radial_profile(model, s, grown, *pipe, out);
+  if (const TriangleSurface* pipe = model.box->pipe()) write_radial_profile(model, grains, s, grown, *pipe, out);
   save_packing(result, out / "packing.h5");
   write_packing_csv(result, out / "packing.csv");
   save_state(*model.simulation, out / "state.h5");

@@ -16,12 +16,7 @@ CoupledSoil::CoupledSoil(const SceneSettings& settings, const Packing& packing)
   apply_pull_guards(settings, *model_.simulation);
   // Under an MPI launcher the box is cut among the ranks (one rank
   // included: the same code path); every rank built the whole scene.
-  if (launched_by_mpi() && mpi_built()) {
-    const Box box = model_.box->box();
-    model_.simulation->distribute(std::make_unique<DomainDecomposition>(
-        Communicator::world(), Vec3(box.lower[0], box.lower[1], box.lower[2]),
-        Vec3(box.upper[0], box.upper[1], box.upper[2])));
-  }
+  distribute_under_mpi(model_);
 }
 
 CoupledSoil::Tube CoupledSoil::tube_of(const std::vector<double>& coordinates) {

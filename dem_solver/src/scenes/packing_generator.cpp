@@ -1,5 +1,6 @@
 #include "fdcosim/dem/scenes/packing_generator.hpp"
 
+#include "fdcosim/dem/engine/communicator.hpp"
 #include "fdcosim/dem/engine/stress_measure.hpp"
 
 #include <algorithm>
@@ -18,24 +19,24 @@ constexpr int kGrowthIncrements = 50;
 // m g| over the free particles over the mean contact force. (The weight must
 // be in: a bed at rest under gravity carries it through its contacts, so the
 // contact forces alone never balance.)
+// Distributed: own grains, each contact once (a ghost's with weight ½), the
+// sums over the ranks (collective).
 double unbalanced_ratio(const Simulation& simulation) {
   const ParticleStore& p = simulation.particles();
   const Vec3 gravity = simulation.settings().integrator.gravity;
-  double contact_sum = 0.0;
-  std::size_t n_contacts = 0;
+  double sums[4] = {0.0, 0.0, 0.0, 0.0};  // contact forces, contacts, net forces, free grains
   simulation.for_each_pair_contact([&](const PairContact& c) {
-    contact_sum += std::sqrt(c.normal_force * c.normal_force + c.shear_force.squaredNorm());
-    ++n_contacts;
+    sums[0] += c.weight * std::sqrt(c.normal_force * c.normal_force + c.shear_force.squaredNorm());
+    sums[1] += c.weight;
   });
-  double net_sum = 0.0;
-  std::size_t n_free = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; i < simulation.n_owned(); ++i) {
     if (p.inverse_mass[i] <= 0.0) continue;
-    net_sum += (p.force[i] + p.mass(i) * gravity).norm();
-    ++n_free;
+    sums[2] += (p.force[i] + p.mass(i) * gravity).norm();
+    sums[3] += 1.0;
   }
-  if (n_contacts == 0 || n_free == 0 || contact_sum == 0.0) return 1.0;
-  return (net_sum / double(n_free)) / (contact_sum / double(n_contacts));
+  if (simulation.distributed()) Communicator::world().sum(sums, 4);
+  if (sums[1] == 0.0 || sums[3] == 0.0 || sums[0] == 0.0) return 1.0;
+  return (sums[2] / sums[3]) / (sums[0] / sums[1]);
 }
 
 void set_soil_friction(Simulation& simulation, std::uint16_t soil, double friction_angle,
@@ -82,11 +83,14 @@ double DensificationTrace::recent_drop(double window) const {
 Eigen::Matrix3d contact_stress(const Simulation& simulation, double volume) {
   AverageStressAccumulator accumulator;
   // Force on 2 is F_N n + F_T (contact_law.hpp); branch 1 -> 2 is n (r1 + r2 − Δ).
+  // Distributed: a contact with a ghost with weight ½ on each rank, the sums
+  // over the ranks (collective).
   const ParticleStore& p = simulation.particles();
   simulation.for_each_pair_contact([&](const PairContact& c) {
     const double distance = p.radius[c.slot1] + p.radius[c.slot2] - c.overlap;
-    accumulator.add_contact(c.normal_force * c.normal + c.shear_force, distance * c.normal);
+    accumulator.add_contact(c.weight * (c.normal_force * c.normal + c.shear_force), distance * c.normal);
   });
+  if (simulation.distributed()) accumulator.sum_over(Communicator::world());
   return accumulator.stress(volume);
 }
 
@@ -158,13 +162,16 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
   set_soil_friction(simulation, soil, friction, false);
   ParticleStore& particles = simulation.particles();
   std::vector<double> start_radius(final_radii.size(), 0.0);
-  for (std::size_t i = 0; i < particles.size(); ++i) {
+  for (std::size_t i = 0; i < simulation.n_owned(); ++i) {
     if (particles.id[i] >= final_radii.size()) {
       throw std::invalid_argument("packing generation: no final radius for particle " +
                                   std::to_string(particles.id[i]));
     }
     start_radius[particles.id[i]] = particles.radius[i];
   }
+  // distributed: every rank needs every grain's start (grains migrate)
+  if (simulation.distributed())
+    Communicator::world().sum(start_radius.data(), static_cast<int>(start_radius.size()));
   const auto steps_per_increment = std::max<std::int64_t>(
       1, std::int64_t(settings.growth_time / simulation.timestep() / kGrowthIncrements));
   const std::int64_t growth_start = simulation.step_index();

@@ -196,6 +196,7 @@ class PulloutScene final : public Scene {
   }
   void check(const casefile::CaseFile& file) const override { read_scene_settings(file); }
   std::vector<StageKind> stages() const override { return {{kPackingStage, kPackingStageVersion}}; }
+  bool distributed_stages() const override { return true; }
   void make_stage(const casefile::CaseFile& file, const std::string& stage,
                   const std::filesystem::path& out) const override {
     if (stage != kPackingStage) Scene::make_stage(file, stage, out);

@@ -19,6 +19,8 @@
 
 #include <Eigen/Core>
 
+#include <fdcosim/dem/engine/communicator.hpp>
+
 namespace fdcosim::dem {
 
 /// Sums f ⊗ l over contacts; `stress(volume)` gives the average stress.
@@ -48,6 +50,8 @@ class AverageStressAccumulator {
   double asymmetry() const;
 
   long n_contacts() const { return n_contacts_; }
+  /// A distributed run: the sums of every rank (collective).
+  void sum_over(Communicator& communicator);
 
  private:
   Eigen::Matrix3d moment_sum_ = Eigen::Matrix3d::Zero();

@@ -136,6 +136,11 @@ struct SceneModel {
 SceneModel make_scene_model(const SceneSettings& settings, const Packing& packing, bool rigid_pipe,
                             const std::optional<Box>& box = std::nullopt);
 
+/// Under an MPI launcher: cuts the model's box among the ranks (one rank
+/// included: the same code path), before its first step. Every rank built
+/// the whole scene.
+void distribute_under_mpi(SceneModel& model);
+
 /// The model's spheres and box as a Packing, with the node offsets of a
 /// flexible top wall (Packing::top_membrane_offsets).
 Packing packing_of(const SceneModel& model);

@@ -50,6 +50,9 @@ class Scene {
     int version;
   };
   virtual std::vector<StageKind> stages() const { return {}; }
+  /// The scene's stages run on several MPI ranks (the others run on rank 0
+  /// alone, the other ranks waiting).
+  virtual bool distributed_stages() const { return false; }
   /// Makes stage `stage` (one of stages()) into `out`.
   virtual void make_stage(const casefile::CaseFile& file, const std::string& stage,
                           const std::filesystem::path& out) const;
