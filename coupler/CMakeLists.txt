@@ -36,6 +36,7 @@ add_library(fdcosim_launcher
   src/case_overrides.cpp
   src/resume.cpp
   src/placement.cpp
+  src/mpi_command.cpp
   src/agent.cpp
   src/agent_client.cpp)
 target_include_directories(fdcosim_launcher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -3,7 +3,7 @@
 # (fdcosim_case, depends on toml++ only): the case file is the other half of
 # what every process agrees on.
 
-add_library(fdcosim_case src/case_reader.cpp)
+add_library(fdcosim_case src/case_reader.cpp src/solver_launch.cpp)
 add_library(fdcosim::case ALIAS fdcosim_case)
 target_include_directories(fdcosim_case PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

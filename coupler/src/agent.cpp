@@ -20,6 +20,7 @@
 #include "fdcosim/coupler/curve_guard.hpp"
 #include "fdcosim/launcher/agent_wire.hpp"
 #include "fdcosim/launcher/child_process.hpp"
+#include "fdcosim/launcher/mpi_command.hpp"
 
 namespace fdcosim::launcher {
 namespace {
@@ -168,14 +169,30 @@ class Agent {
       return send(client, {"refused", id, std::string("the command is not a JSON array of strings: ") + error.what()});
     }
     const auto& allowed = agent_programs();
-    if (argv.empty() || std::find(allowed.begin(), allowed.end(), argv[0]) == allowed.end()) {
-      const std::string reason = "runs only fdcosim-fe, fdcosim-dem and fdcosim-coupler, not \"" +
-                                 (argv.empty() ? std::string() : argv[0]) + "\"";
-      log_ << "fdcosim-agent: refused a command: " << reason << std::endl;
-      return send(client, {"refused", id, reason});
+    std::string name;
+    if (!argv.empty() && std::find(allowed.begin(), allowed.end(), argv[0]) != allowed.end()) {
+      name = argv[0];
+      argv[0] = (options_.bin_dir / name).string();
+    } else {
+      // The DEM on several ranks ([dem] ranks): exactly MPIEXEC -np N
+      // [options] fdcosim-dem ARGS, run with this host's options.
+      std::string why;
+      const bool mpi_form = argv.size() > 1 && argv[1] == "-np";
+      std::optional<MpiRequest> request = parse_mpi_command_line(argv, {"fdcosim-dem"}, why);
+      if (request && !find_program_on_path(request->mpiexec))
+        why = request->mpiexec + " is not found on this host's PATH";
+      if (!request || !why.empty()) {
+        const std::string reason = mpi_form ? why
+                                            : "runs only fdcosim-fe, fdcosim-dem and fdcosim-coupler (fdcosim-dem "
+                                              "also under mpirun -np N), not \"" +
+                                                  (argv.empty() ? std::string() : argv[0]) + "\"";
+        log_ << "fdcosim-agent: refused a command: " << reason << std::endl;
+        return send(client, {"refused", id, reason});
+      }
+      name = request->solver_argv[0];
+      request->solver_argv[0] = (options_.bin_dir / name).string();
+      argv = mpi_command_line(*request, probe_mpi_host(request->mpiexec));
     }
-    const std::string name = argv[0];
-    argv[0] = (options_.bin_dir / name).string();
     for (std::size_t k = 1; k + 1 < argv.size(); ++k)
       if (argv[k] == "--out") client.output_folders.insert(std::filesystem::absolute(argv[k + 1]).lexically_normal());
     Job job;
@@ -185,7 +202,8 @@ class Agent {
     } catch (const std::exception& error) {
       return send(client, {"refused", id, error.what()});
     }
-    log_ << "fdcosim-agent: started " << name << " (pid " << job.child->pid() << ")" << std::endl;
+    log_ << "fdcosim-agent: started " << (argv[0] == (options_.bin_dir / name).string() ? name : argv[0] + " ... " + name)
+         << " (pid " << job.child->pid() << ")" << std::endl;
     send(client, {"started", id, std::to_string(job.child->pid())});
     client.jobs.emplace(id, std::move(job));
   }

@@ -13,6 +13,8 @@
 #include "fdcosim/coupler/settings.hpp"
 #include "fdcosim/launcher/child_process.hpp"
 #include "fdcosim/launcher/commands.hpp"
+#include "fdcosim/launcher/mpi_command.hpp"
+#include "fdcosim/launcher/placement.hpp"
 #include "fdcosim/launcher/programs.hpp"
 #include "fdcosim/launcher/report.hpp"
 #include "fdcosim/launcher/stage_pipeline.hpp"
@@ -56,6 +58,19 @@ auto read_naming_overrides(const std::vector<CaseOverride>& overrides, Read&& re
 
 }  // namespace
 
+void check_dem_launch(const casefile::Section& root, const coupler::CaseSettings& settings,
+                      const std::vector<StagePlan>& stages) {
+  const std::optional<MpiRequest> request = read_mpi_request(root);
+  if (!request) return;
+  const bool coupled = settings.has(Role::fe) && settings.has(Role::dem);
+  const Placement::Kind where =
+      read_placement(root, coupler::read_coupling_settings(root, coupled), coupled).of(Role::dem).kind;
+  const bool dem_stage = std::any_of(stages.begin(), stages.end(), [](const StagePlan& s) { return s.solver == "dem"; });
+  const bool starts_here = where == Placement::Kind::local ? settings.has(Role::dem) || dem_stage
+                                                           : where == Placement::Kind::manual && dem_stage;
+  if (starts_here) require_mpiexec(root, *request);
+}
+
 int check_resolved_case(const ResolvedCase& resolved, const std::filesystem::path& bin_dir, std::ostream& out) {
   const std::vector<CaseOverride>& overrides = resolved.overrides();
   const casefile::CaseFile file = resolved.read();
@@ -72,6 +87,10 @@ int check_resolved_case(const ResolvedCase& resolved, const std::filesystem::pat
     read_report_command(root, tools_dir(bin_dir));
     coupler::validate_top_level(root);
     return plans;
+  });
+  read_naming_overrides(overrides, [&] {
+    check_dem_launch(root, settings, stages);
+    return 0;
   });
   // [fe] and [dem] are checked by their solvers; one that does not run would
   // let an override of its section pass unread.

@@ -9,6 +9,8 @@
 
 #include <toml++/toml.h>
 
+#include "fdcosim/case/solver_launch.hpp"
+
 namespace fdcosim::launcher {
 namespace {
 
@@ -51,7 +53,9 @@ bool key_may_change_on_resume(const std::string& key) {
   return starts_with(key, "checkpoint.") || starts_with(key, "report.") || starts_with(key, "output.") ||
          key == "case.description" || key == "case.base_dir" || key == "coupling.timeout" ||
          key == "coupling.startup_timeout" || key == "coupling.endpoint" ||
-         starts_with(key, "coupling.security.");  // how the link is secured, not what it computes
+         starts_with(key, "coupling.security.") ||  // how the link is secured, not what it computes
+         std::find(casefile::launch_only_keys().begin(), casefile::launch_only_keys().end(), key) !=
+             casefile::launch_only_keys().end();  // how a solver is started (dem.ranks, dem.mpiexec)
 }
 
 std::vector<std::string> differing_case_keys(const std::filesystem::path& checkpoint_case,

@@ -35,6 +35,7 @@ int run_case(const RunOptions& options) {
   // Read before anything starts: a bad [report] is refused now, not after the run.
   const std::optional<ReportCommand> report = read_report_command(file.root(), tools_dir(options.bin_dir));
   const std::vector<StagePlan> stages = read_stage_plans(file.root());
+  check_dem_launch(file.root(), coupler::read_case_settings(file.root()), stages);
   RunPlan main_run;
   if (options.resume) {
     const std::filesystem::path results =

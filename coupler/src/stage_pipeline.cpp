@@ -5,6 +5,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "fdcosim/case/solver_launch.hpp"
 #include "fdcosim/launcher/child_process.hpp"
 
 namespace fdcosim::launcher {
@@ -56,7 +57,9 @@ std::string section_text(const casefile::Section& root, const std::string& dotte
     if (end == std::string::npos) break;
     begin = end + 1;
   }
-  return "[" + dotted + "]\n" + (section ? section->canonical_text() : std::string("<absent>"));
+  // How a solver is started (its MPI ranks) is not what it computes.
+  return "[" + dotted + "]\n" +
+         (section ? section->canonical_text(casefile::launch_only_keys()) : std::string("<absent>"));
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "fdcosim/coupler/settings.hpp"
 #include "fdcosim/launcher/agent_client.hpp"
 #include "fdcosim/launcher/child_process.hpp"
+#include "fdcosim/launcher/mpi_command.hpp"
 #include "fdcosim/launcher/placement.hpp"
 #include "fdcosim/launcher/programs.hpp"
 #include "fdcosim/launcher/progress.hpp"
@@ -32,6 +33,11 @@ using protocol::Role;
 /// (the coupler tells the solvers to stop), then SIGTERM, then SIGKILL.
 constexpr double grace_after_failure = 5.0;
 constexpr double grace_after_sigterm = 3.0;
+/// The same for a run with the DEM under mpirun: on SIGTERM mpirun stops its
+/// ranks itself (SIGTERM, then SIGKILL about 2 s later with Open MPI 4.1),
+/// and each rank is the leader of its own process group, so a SIGKILL of
+/// mpirun before then would leave the ranks running without it.
+constexpr double grace_after_sigterm_mpi = 10.0;
 /// Seconds the coupler has to print "@listening EP" before the run is given up.
 constexpr double endpoint_wait = 20.0;
 
@@ -50,6 +56,13 @@ class ManualProcess final : public LaunchedProcess {
   std::string name_;
   LaunchedProcess& coupler_;
 };
+
+/// A command line as one would type it (words separated by spaces).
+std::string joined(const std::vector<std::string>& argv) {
+  std::string command;
+  for (const std::string& arg : argv) command += (command.empty() ? "" : " ") + arg;
+  return command;
+}
 
 /// One child with its line buffers, its log file and its last stderr lines.
 struct Watched {
@@ -82,6 +95,7 @@ class Supervisor {
     const bool coupled = settings.has(Role::fe) && settings.has(Role::dem);
     const coupler::CouplingSettings coupling = coupler::read_coupling_settings(root, coupled);
     placement_ = read_placement(root, coupling, coupled);
+    mpi_ = read_mpi_request(root);
     security_ = protocol::read_security_settings(file);  // validated here; each process loads its own keys
     coupler::validate_top_level(root);
     if (settings.participants.empty()) throw std::runtime_error(file.file().string() + ": case.participants is empty");
@@ -138,6 +152,18 @@ class Supervisor {
     Placement placement = role ? placement_.of(*role) : Placement{};
     // By hand only where a coupler waits for it: a manual solver's stages run here.
     if (placement.kind == Placement::Kind::manual && plan_.stage) placement = Placement{};
+    // [dem] ranks > 1: the DEM starts under MPIEXEC, with the options of the
+    // host that runs it (an agent builds its own).
+    std::optional<MpiRequest> mpi = role == Role::dem ? mpi_ : std::nullopt;
+    if (mpi) {
+      mpi->solver_argv = argv;
+      argv = placement.kind == Placement::Kind::agent ? mpi_command_for_agent(*mpi)
+                                                      : mpi_command_line(*mpi, probe_mpi_host(mpi->mpiexec));
+      if (placement.kind == Placement::Kind::local) {
+        say("fdcosim: " + tag + " runs on " + std::to_string(mpi->ranks) + " MPI ranks: " + joined(argv));
+        mpi_started_ = true;
+      }
+    }
     if (placement.kind == Placement::Kind::agent) {
       auto& agent = agents_[placement.agent_endpoint];
       if (!agent) agent = std::make_unique<AgentConnection>(placement.agent_endpoint, agent_keys(*role));
@@ -148,15 +174,15 @@ class Supervisor {
         if (const auto at = arg.find('='); arg.rfind("--", 0) != 0 && at != std::string::npos &&
                                            std::filesystem::is_directory(arg.substr(at + 1)))
           agent->put(arg.substr(at + 1), arg.substr(at + 1));
-      argv[0] = name;
+      if (!mpi) argv[0] = name;
       w->child = &agent->start(argv, name);
       w->agent = agent.get();
       say("fdcosim: " + tag + " runs on the host of the agent " + placement.agent_endpoint);
     } else if (placement.kind == Placement::Kind::manual) {
-      std::string command;
-      for (const std::string& arg : argv) command += (command.empty() ? "" : " ") + arg;
-      say("fdcosim: [placement] " + tag + " = \"manual\": start it on its host now, with the same paths:\n  " +
-          command);
+      say("fdcosim: [placement] " + tag + " = \"manual\": start it on its host now, with the same paths" +
+          std::string(mpi ? " (the MPI options are this host's; coupler/README.md, \"The DEM on several MPI ranks\")"
+                          : "") +
+          ":\n  " + joined(argv));
       w->owned = std::make_unique<ManualProcess>(name, *watched_.front()->child);
       w->child = w->owned.get();
     } else {
@@ -336,7 +362,7 @@ class Supervisor {
           signal_all(SIGTERM);
           sent_term = true;
           stopping_since = Clock::now();
-        } else if (sent_term && !sent_kill && waited > grace_after_sigterm) {
+        } else if (sent_term && !sent_kill && waited > (mpi_started_ ? grace_after_sigterm_mpi : grace_after_sigterm)) {
           signal_all(SIGKILL);
           sent_kill = true;
         }
@@ -373,6 +399,8 @@ class Supervisor {
   std::string endpoint_;
   pid_t group_ = 0;
   PlacementSettings placement_;
+  std::optional<MpiRequest> mpi_;  ///< [dem] ranks > 1
+  bool mpi_started_ = false;       ///< a local mpirun runs the DEM
   protocol::SecuritySettings security_;
   std::map<std::string, std::unique_ptr<AgentConnection>> agents_;
   bool live_ = false;

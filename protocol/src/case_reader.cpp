@@ -288,11 +288,21 @@ void Section::skip(const std::vector<std::string>& keys) const {
   for (const auto& key : keys) file_->mark(dotted(key));
 }
 
-std::string Section::canonical_text() const {
+std::string Section::canonical_text(const std::vector<std::string>& leaving_out) const {
+  toml::table copy = *table_;
+  const std::string prefix = path_.empty() ? std::string() : path_ + ".";
+  for (const std::string& dotted : leaving_out) {
+    if (dotted.rfind(prefix, 0) != 0) continue;
+    toml::table* holder = &copy;
+    std::string rest = dotted.substr(prefix.size());
+    for (std::size_t dot; holder && (dot = rest.find('.')) != std::string::npos; rest.erase(0, dot + 1))
+      holder = holder->get_as<toml::table>(rest.substr(0, dot));
+    if (holder) holder->erase(rest);
+  }
   // toml::table keeps its keys in a std::map, so the printed form is sorted;
   // numbers print at full precision, so equal values give equal text.
   std::ostringstream out;
-  out << toml::toml_formatter(*table_, toml::format_flags::none);
+  out << toml::toml_formatter(copy, toml::format_flags::none);
   return out.str();
 }
 

@@ -1,5 +1,6 @@
 // fdcosim-agent and the launcher's connection to it, over tcp loopback:
-// it runs only the fdcosim programs of its bin folder, streams their output
+// it runs only the fdcosim programs of its bin folder (its DEM also under
+// mpirun -np N), streams their output
 // line by line with their exit status, creates missing files only, sends
 // back only the output folder of a process it ran, never rewrites a file a
 // host has already, and a silent agent's processes count as lost within
@@ -21,6 +22,7 @@
 #include "fdcosim/launcher/agent.hpp"
 #include "fdcosim/launcher/agent_client.hpp"
 #include "fdcosim/launcher/agent_wire.hpp"
+#include "fdcosim/launcher/mpi_command.hpp"
 
 namespace fdcosim::launcher {
 namespace {
@@ -98,6 +100,33 @@ TEST(Agent, RefusesAnythingButTheFdcosimPrograms) {
     FAIL() << "the agent ran a path";
   } catch (const std::runtime_error& error) {
     EXPECT_NE(std::string(error.what()).find("runs only fdcosim"), std::string::npos) << error.what();
+  }
+}
+
+TEST(Agent, RunsItsDemUnderMpirunAndNothingElse) {
+  if (!find_program_on_path("mpirun")) GTEST_SKIP() << "no mpirun on PATH (tools/setup-debian.sh installs Open MPI)";
+  LiveAgent live(free_port() + 5);
+  AgentConnection agent(live.endpoint());
+  // What a launcher sends for [dem] ranks = 2: the agent adds its host's
+  // options (as root here: --allow-run-as-root) and its own fdcosim-dem.
+  RemoteProcess& process = agent.start(mpi_command_for_agent([] {
+                                         MpiRequest request;
+                                         request.mpiexec = "mpirun";
+                                         request.ranks = 2;
+                                         request.solver_argv = {"fdcosim-dem", "--help"};
+                                         return request;
+                                       }()),
+                                       "fdcosim-dem");
+  std::vector<std::string> lines;
+  EXPECT_EQ(wait_for_exit(agent, process, lines, 60.0), 0);
+  EXPECT_EQ(std::count_if(lines.begin(), lines.end(), [](const std::string& l) { return l.rfind("usage:", 0) == 0; }),
+            2)
+      << "each of the 2 ranks prints the usage once";
+  try {
+    agent.start({"mpirun", "-np", "2", "bash", "-c", "touch /tmp/owned"}, "mpirun");
+    FAIL() << "the agent ran bash under mpirun";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("fdcosim-dem, not \"bash\""), std::string::npos) << error.what();
   }
 }
 

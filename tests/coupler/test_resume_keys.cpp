@@ -58,5 +58,18 @@ TEST_F(ResumeKeys, HowToWaitCheckpointReportAndWriteMayChange) {
   EXPECT_FALSE(key_may_change_on_resume("dem.threads")) << "the thread count changes the round-off";
 }
 
+TEST_F(ResumeKeys, TheDemsRankCountAndMpiLauncherMayChange) {
+  // A run stopped on a cluster continues on fewer nodes, or with another
+  // MPI: how the DEM is started, not what it computes.
+  std::string before = base_case;
+  before += "[dem]\nranks = 4\n";
+  std::string after = base_case;
+  after += "[dem]\nranks = 2\nmpiexec = \"mpiexec.openmpi\"\n";
+  EXPECT_TRUE(differing_case_keys(write("a.toml", before), write("b.toml", after)).empty());
+  EXPECT_TRUE(key_may_change_on_resume("dem.ranks"));
+  EXPECT_TRUE(key_may_change_on_resume("dem.mpiexec"));
+  EXPECT_FALSE(key_may_change_on_resume("dem.pull.ranks")) << "only [dem]'s own keys";
+}
+
 }  // namespace
 }  // namespace fdcosim::launcher

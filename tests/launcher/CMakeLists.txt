@@ -11,3 +11,11 @@ target_compile_definitions(test_launcher_overrides PRIVATE FDCOSIM_TEST_PEER="$<
   FDCOSIM_DEM="$<TARGET_FILE:fdcosim-dem>")
 add_dependencies(test_launcher_overrides fdcosim-test-peer fdcosim fdcosim-coupler fdcosim-dem)
 gtest_discover_tests(test_launcher_overrides TEST_PREFIX "launcher." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS launcher)
+
+# The DEM on several MPI ranks: the command line, the agent's reading of it,
+# the check's errors, and a real mpirun stopped through the launcher.
+add_executable(test_launcher_mpi test_mpi_command.cpp)
+target_link_libraries(test_launcher_mpi PRIVATE fdcosim_launcher GTest::gtest_main)
+target_compile_definitions(test_launcher_mpi PRIVATE FDCOSIM_LAUNCHER="$<TARGET_FILE:fdcosim>")
+add_dependencies(test_launcher_mpi fdcosim)
+gtest_discover_tests(test_launcher_mpi TEST_PREFIX "launcher." PROPERTIES TIMEOUT 120 LABELS launcher)

@@ -188,3 +188,18 @@ TEST(StagePipeline, BadStageTablesNameTheKey) {
     EXPECT_NE(std::string(error.what()).find("stages.packing.solver = \"yade\""), std::string::npos) << error.what();
   }
 }
+
+// A stage keyed on all of [dem] (the default) keys on what the DEM computes,
+// not on how it is started: a packing made on 4 ranks serves a run on 2 (the
+// DEM's files do not depend on the rank count).
+TEST(StagePipeline, TheRankCountAndTheMpiLauncherAreNotInTheKey) {
+  const std::string whole_dem = "[case]\nstages = [\"packing\"]\n[stages.packing]\nsolver = \"dem\"\n"
+                                "[dem]\nthreads = 2\nranks = 4\nmpiexec = \"mpirun\"\n";
+  Fixture f;
+  f.prepare(whole_dem);
+  f.prepare(replaced(replaced(whole_dem, "ranks = 4", "ranks = 2"), "\"mpirun\"", "\"mpiexec.openmpi\""));
+  f.prepare(replaced(whole_dem, "ranks = 4\n", ""));
+  EXPECT_EQ(f.runs.size(), 1u) << "the rank count and the MPI launcher must not redo the packing";
+  f.prepare(replaced(whole_dem, "threads = 2", "threads = 3"));
+  EXPECT_EQ(f.runs.size(), 2u) << "the key does hold the rest of [dem]";
+}

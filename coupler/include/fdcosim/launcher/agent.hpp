@@ -2,7 +2,8 @@
 // places on this host ([placement], coupler/README.md "Placement"), streams
 // their output back line by line (progress lines too), forwards signals, and
 // sends their result files back to the launching host (agent_wire.hpp).
-// It runs only the fdcosim programs of its own bin folder, and stops them
+// It runs only the fdcosim programs of its own bin folder (its fdcosim-dem
+// also under MPIEXEC -np N, with this host's MPI options), and stops them
 // when their launcher falls silent.
 #pragma once
 

@@ -10,8 +10,9 @@
 //   ping                                  pong
 //
 // ARGV_JSON is a JSON array: a program of the agent's own bin folder
-// (fdcosim-fe, fdcosim-dem, fdcosim-coupler: nothing else runs), then its
-// arguments. `put` (launcher -> agent: put ID PATH CRC32 BYTES ..., then
+// (fdcosim-fe, fdcosim-dem, fdcosim-coupler), then its arguments; or
+// MPIEXEC -np N [options] fdcosim-dem ARGS for a DEM on several ranks
+// (mpi_command.hpp: parse_mpi_command_line); nothing else runs. `put` (launcher -> agent: put ID PATH CRC32 BYTES ..., then
 // put-done ID COUNT, answered by stored ID COUNT) only creates files that
 // are missing; `fetch` reads only a folder given as --out to a process this
 // launcher started. Silence of more than agent_silence_limit seconds on

@@ -101,8 +101,9 @@ class Section {
 
   /// This section's content in a canonical TOML form (keys sorted): equal for
   /// two cases whose values are equal, whatever the formatting or comments.
-  /// The stage cache keys on it.
-  std::string canonical_text() const;
+  /// The stage cache keys on it, `leaving_out` the dotted keys (full paths,
+  /// "dem.ranks") that do not change a stage's result.
+  std::string canonical_text(const std::vector<std::string>& leaving_out = {}) const;
 
   /// Throws CaseError listing every key of this section that was not read.
   void finish() const;

@@ -1,6 +1,6 @@
 // The case keys that every DEM scene reads the same way, under the same
 // names: [dem.soil] (the micro-parameters, paper Table 2, and the sieve
-// curve), [dem] threads, local_damping and timestep_safety, [dem.packing]
+// curve), [dem] threads, local_damping, timestep_safety, ranks and mpiexec, [dem.packing]
 // file, porosity, porosity_tolerance and seed.
 #pragma once
 
@@ -26,7 +26,8 @@ std::vector<ParticleSizeDistribution::Row> read_psd(const casefile::Section& sec
                                                     const std::vector<ParticleSizeDistribution::Row>& fallback,
                                                     const char* doc);
 
-/// Reads [dem] threads, local_damping and timestep_safety (the integrator's).
+/// Reads [dem] threads, local_damping and timestep_safety (the integrator's), and
+/// validates ranks and mpiexec (the launcher's: casefile::read_solver_launch).
 void read_step_settings(const casefile::Section& dem, int& threads, double& local_damping, double& timestep_safety);
 
 /// [dem.packing]'s keys that every scene's packing has.
