@@ -35,7 +35,14 @@ struct Job {
   std::unique_ptr<ChildProcess> child;
   std::string out_partial, err_partial;
   bool exit_sent = false;
+  bool under_mpi = false;  // an MPIEXEC that stops its ranks itself on SIGTERM
 };
+
+/// Seconds between the SIGTERM and the SIGKILL of a job: mpirun stops its
+/// ranks (SIGTERM, then SIGKILL about 2 s later with Open MPI 4.1), which
+/// lead process groups of their own, so a SIGKILL of mpirun before then
+/// would leave them running (the launcher waits as long, supervisor.cpp).
+double kill_delay(const Job& job) { return job.under_mpi ? 10.0 : 3.0; }
 
 /// A launcher connected to this agent.
 struct Client {
@@ -107,8 +114,14 @@ class Agent {
       }
       watch();
     }
+    // Stopped: every job gets SIGTERM and its kill delay to end before the
+    // jobs' destructors kill what is left.
+    const auto stopping = Clock::now();
     for (auto& [id, client] : clients_)
       for (auto& [job_id, job] : client.jobs) job.child->signal(SIGTERM);
+    for (auto& [id, client] : clients_)
+      for (auto& [job_id, job] : client.jobs)
+        while (job.child->running() && seconds_since(stopping) < kill_delay(job)) ::usleep(20000);
     return 0;
   }
 
@@ -197,6 +210,7 @@ class Agent {
       if (argv[k] == "--out") client.output_folders.insert(std::filesystem::absolute(argv[k + 1]).lexically_normal());
     Job job;
     job.id = id;
+    job.under_mpi = argv[0] != (options_.bin_dir / name).string();
     try {
       job.child = std::make_unique<ChildProcess>(name, argv, 0);
     } catch (const std::exception& error) {
@@ -280,8 +294,9 @@ class Agent {
                << " s: stopping what it started here" << std::endl;
           client.stopping_since = Clock::now();
           for (auto& [id, job] : client.jobs) job.child->signal(SIGTERM);
-        } else if (seconds_since(*client.stopping_since) > 3.0) {
-          for (auto& [id, job] : client.jobs) job.child->signal(SIGKILL);
+        } else {
+          for (auto& [id, job] : client.jobs)
+            if (seconds_since(*client.stopping_since) > kill_delay(job)) job.child->signal(SIGKILL);
         }
       }
       // A launcher silent for long with nothing running is forgotten.

@@ -63,8 +63,7 @@ std::optional<MpiRequest> read_mpi_request(const casefile::Section& root) {
   MpiRequest request;
   request.mpiexec = launch.mpiexec;
   request.ranks = launch.ranks;
-  // Read for the binding only; the DEM validates [dem] threads itself.
-  request.unbind = dem->integer("threads", 0, 0, 1024, "OpenMP threads (0: the OpenMP default)") != 1;
+  request.unbind = launch.threads != 1;
   return request;
 }
 

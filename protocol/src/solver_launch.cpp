@@ -7,6 +7,8 @@ namespace fdcosim::casefile {
 
 SolverLaunch read_solver_launch(const Section& solver) {
   SolverLaunch launch;
+  launch.threads = static_cast<int>(solver.integer("threads", launch.threads, 0, 1024,
+                                                   "OpenMP threads (0: the OpenMP default)"));
   launch.ranks = static_cast<int>(solver.integer(
       "ranks", launch.ranks, 1, 1 << 20,
       "MPI ranks of this solver, each with its `threads` OpenMP threads; above 1 the launcher starts it "

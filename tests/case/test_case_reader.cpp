@@ -171,3 +171,17 @@ TEST(CaseReader, CanonicalTextIgnoresFormattingButNotValues) {
   EXPECT_EQ(a.root().section("dem").canonical_text(), b.root().section("dem").canonical_text());
   EXPECT_NE(a.root().section("dem").canonical_text(), c.root().section("dem").canonical_text());
 }
+
+TEST(CaseReader, CanonicalTextLeavesOutTheKeysNamed) {
+  // Keys that decide how a solver is started, not what it computes
+  // (dem.ranks), are left out of a stage's key, in the section and below.
+  auto a = CaseFile::parse("[dem]\nb = 2\nranks = 4\n[dem.servo]\nt = 5600.0\nn = 1\n", "a.toml");
+  auto b = CaseFile::parse("[dem]\nb = 2\n[dem.servo]\nt = 5600.0\nn = 2\n", "b.toml");
+  const std::vector<std::string> leaving_out = {"dem.ranks", "dem.servo.n", "fe.ranks", "dem.no.such"};
+  EXPECT_EQ(a.root().section("dem").canonical_text(leaving_out), b.root().section("dem").canonical_text(leaving_out));
+  EXPECT_NE(a.root().section("dem").canonical_text(), b.root().section("dem").canonical_text());
+  EXPECT_EQ(a.root().section("dem").section("servo").canonical_text({"dem.servo.n"}),
+            b.root().section("dem").section("servo").canonical_text({"dem.servo.n"}));
+  EXPECT_NE(a.root().section("dem").canonical_text({"dem.ranks"}), b.root().section("dem").canonical_text({"dem.ranks"}))
+      << "only the keys named";
+}

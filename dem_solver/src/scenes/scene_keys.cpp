@@ -43,11 +43,10 @@ std::vector<ParticleSizeDistribution::Row> read_psd(const cf::Section& section,
 }
 
 void read_step_settings(const cf::Section& dem, int& threads, double& local_damping, double& timestep_safety) {
-  threads = static_cast<int>(dem.integer("threads", 0, 0, 1024, "OpenMP threads (0: the OpenMP default)"));
   // ranks and mpiexec are the launcher's (it starts the ranks through
   // mpiexec); the DEM takes its rank count from the MPI launcher that
   // started it, and validates the keys so a bad one is refused here too.
-  casefile::read_solver_launch(dem);
+  threads = casefile::read_solver_launch(dem).threads;
   local_damping = dem.number("local_damping", local_damping, cf::between(0.0, 0.99),
                              "YADE's local non-viscous damping (0.2)");
   timestep_safety = dem.number("timestep_safety", timestep_safety, cf::between(1e-3, 2.0),

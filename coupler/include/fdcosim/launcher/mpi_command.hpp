@@ -38,8 +38,9 @@ struct MpiHost {
 };
 
 /// The MPI request of a case for the DEM, or none when [dem] ranks is 1
-/// (the DEM is then started on its own, as before). Reads [dem] ranks,
-/// mpiexec and threads; a missing [dem] asks for nothing.
+/// (the DEM is then started on its own, as before). Reads [dem] threads,
+/// ranks and mpiexec (casefile::read_solver_launch); a missing [dem] asks
+/// for nothing.
 std::optional<MpiRequest> read_mpi_request(const casefile::Section& root);
 
 /// `program` as the shell would find it: a path (with a '/') if it is an
