@@ -82,13 +82,16 @@ std::optional<std::filesystem::path> find_program_on_path(const std::string& pro
 
 void require_mpiexec(const casefile::Section& root, const MpiRequest& request) {
   if (find_program_on_path(request.mpiexec)) return;
+  const casefile::Section dem = root.section("dem");
+  // fail() shows a value the case gives; the default is named here.
+  const std::string value = dem.has("mpiexec") ? "" : "\"" + request.mpiexec + "\" (the default) ";
   const char* path = std::getenv("PATH");
-  root.section("dem").fail(
-      "mpiexec", "not found" + std::string(request.mpiexec.find('/') != std::string::npos
-                                               ? " (or not executable)"
-                                               : " on PATH (" + std::string(path ? path : "") + ")") +
-                     ": expected the MPI launcher program that starts the DEM's " + std::to_string(request.ranks) +
-                     " ranks ([dem] ranks); install an MPI (Open MPI's mpirun) or name yours");
+  const std::string where = request.mpiexec.find('/') != std::string::npos
+                                ? "not found (or not executable)"
+                                : "not found on PATH (" + std::string(path ? path : "") + ")";
+  dem.fail("mpiexec", value + where + ": expected the MPI launcher program that starts the DEM's " +
+                          std::to_string(request.ranks) + " ranks ([dem] ranks); install an MPI (Open MPI's " +
+                          "mpirun) or name yours");
 }
 
 MpiHost probe_mpi_host(const std::string& mpiexec) {

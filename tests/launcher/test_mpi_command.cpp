@@ -168,6 +168,15 @@ TEST(MpiCheck, AMissingMpiLauncherIsNamedBeforeAnythingRuns) {
   const std::string missing =
       case_error_of([&] { check_dem_launch(file.root(), coupler::read_case_settings(file.root()), {}); });
   EXPECT_TRUE(contains(missing, "dem.mpiexec = \"no-such-mpiexec\": not found on PATH")) << missing;
+  // The default, on a PATH without it, is named too.
+  const std::string path = std::getenv("PATH") ? std::getenv("PATH") : "";
+  ::setenv("PATH", "/no/such/folder", 1);
+  const auto by_default = casefile::CaseFile::parse(case_text("ranks = 2\n"), "case.toml");
+  const std::string default_missing =
+      case_error_of([&] { check_dem_launch(by_default.root(), coupler::read_case_settings(by_default.root()), {}); });
+  ::setenv("PATH", path.c_str(), 1);
+  EXPECT_TRUE(contains(default_missing, "dem.mpiexec: \"mpirun\" (the default) not found on PATH (/no/such/folder)"))
+      << default_missing;
   // A DEM an agent starts looks for its MPI launcher on the agent's host.
   const std::string elsewhere = "[placement]\ndem = \"agent://node7:7100\"\n";
   const auto remote = casefile::CaseFile::parse(
