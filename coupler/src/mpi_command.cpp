@@ -148,7 +148,6 @@ std::optional<MpiRequest> parse_mpi_command_line(const std::vector<std::string>&
   }
   MpiRequest request;
   request.mpiexec = argv[0];
-  std::size_t k = 1;
   int ranks = 0;
   if (argv.size() > 2 && argv[1] == "-np") {
     std::size_t used = 0;
@@ -164,7 +163,8 @@ std::optional<MpiRequest> parse_mpi_command_line(const std::vector<std::string>&
     return std::nullopt;
   }
   request.ranks = ranks;
-  for (k = 3; k < argv.size(); ++k) {
+  std::size_t k = 3;  // past MPIEXEC -np N: the options, then the program
+  for (; k < argv.size(); ++k) {
     const std::string& word = argv[k];
     const std::string next = k + 1 < argv.size() ? argv[k + 1] : std::string();
     if (word == "--oversubscribe" || word == "--allow-run-as-root") continue;  // this host decides these
