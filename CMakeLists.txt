@@ -49,7 +49,10 @@ if(FDCOSIM_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()
 if(FDCOSIM_MPI)
-  find_package(MPI REQUIRED COMPONENTS C)  # the DEM's domain decomposition (dem_solver/README.md)
+  # the DEM's domain decomposition (dem_solver/README.md): MPI's C API from
+  # C++, without the deprecated C++ bindings (so a C++-only project links it)
+  set(MPI_CXX_SKIP_MPICXX TRUE)
+  find_package(MPI REQUIRED COMPONENTS CXX)
 endif()
 
 enable_testing()

@@ -30,7 +30,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 # MPI likewise: only src/engine/communicator.cpp includes mpi.h.
 if(FDCOSIM_MPI)
-  target_link_libraries(fdcosim_dem PRIVATE MPI::MPI_C)
+  target_link_libraries(fdcosim_dem PRIVATE MPI::MPI_CXX)
   target_compile_definitions(fdcosim_dem PRIVATE FDCOSIM_HAVE_MPI=1)
 endif()
 # OpenMP is the build's choice: no public header uses it.
