@@ -21,9 +21,10 @@ or under `mpirun -np R`, in these configurations (one OpenMP thread per rank):
 Each configuration runs K times; the repeats go round the configurations
 (A B C D ... A B C D ...) so that a drift of the machine's speed touches
 all of them alike. Prints medians and ratios, the halo traffic per step and
-rank of the distributed runs, and checks that every distributed run prints
-the plain run's contacts_end and floor_force on the same packing (to the
-printed digits): exit status 1 and a list of the differences otherwise.
+rank of the distributed runs, and checks the physics (check_physics: the
+1-rank path prints the plain run's contacts_end and floor_force to the last
+digit, 2 ranks within 10 times what 2 OpenMP threads change): exit status 1
+and a list of the differences otherwise.
 Writes DIR/scaling.json (every run's printed fields, the packings' boxes and
 radii: the input of network_model.py) and DIR/scaling.csv (one row per
 configuration).
@@ -136,18 +137,33 @@ def bench_line(output, command, ranks):
 
 
 def check_physics(configurations):
-    """Every run of a configuration with a reference prints that reference's physics."""
+    """The distributed path on one rank prints the plain run's contacts_end and
+    floor_force to the last digit (the same arithmetic). On several ranks each
+    grain's forces are summed in another order, and a moving bed amplifies
+    round-off as any change of that order does: each figure must then lie
+    within 10 times the plain run's own difference between 2 OpenMP threads
+    and 1 on the 100k box (relative; at least the printed precision, 1e-4)."""
     by_name = {c.name: c for c in configurations}
+    one, two = by_name["plain_1t"].runs[0], by_name["plain_2t"].runs[0]
+    yardstick = {k: abs(float(two[k]) - float(one[k])) / abs(float(one[k])) for k in ("contacts_end", "floor_force")}
     mismatches = []
     for c in configurations:
         reference = by_name[c.reference] if c.reference else c  # plain repeats agree among themselves
         expected = reference.runs[0]
         for k, run in enumerate(c.runs):
-            for key in ("contacts_end", "floor_force", "particles"):
-                if run[key] != expected[key]:
+            if run["particles"] != expected["particles"]:
+                mismatches.append("%s run %d: %s particles, %s printed %s"
+                                  % (c.name, k + 1, run["particles"], reference.name, expected["particles"]))
+            for key in ("contacts_end", "floor_force"):
+                if c.ranks == 1 or not c.mpi:
+                    ok = run[key] == expected[key]
+                else:
+                    relative = abs(float(run[key]) - float(expected[key])) / abs(float(expected[key]))
+                    ok = relative <= max(10.0 * yardstick[key], 1e-4)
+                if not ok:
                     mismatches.append("%s run %d: %s=%s, %s run 1 printed %s"
                                       % (c.name, k + 1, key, run[key], reference.name, expected[key]))
-    return mismatches
+    return mismatches, yardstick
 
 
 def main():
@@ -227,7 +243,7 @@ def main():
         # the same grains per rank: the per-rank throughput of 2 ranks over 1 rank's
         "weak_efficiency_2ranks": (rate["weak_mpi_2r"] / 2) / rate["weak_mpi_1r"],
     }
-    mismatches = check_physics(configurations)
+    mismatches, yardstick = check_physics(configurations)
 
     print("\nfdcosim-dem MPI scaling, anchor scene (bench/anchor), %d timed steps after %d warm-up steps, "
           "%d runs each (medians; min-max), %d usable cores, OMP_WAIT_POLICY=%s, mpirun --bind-to %s"
@@ -270,14 +286,17 @@ def main():
         print("  %-12s %-5s %-2d %14s %12s %8s %14s %9s %9s" % (
             c.name, c.packing, c.ranks, r["halo_bytes_per_step"], r["halo_messages_per_step"], r["ghosts"],
             r["rebuild_bytes_per_step"], r["rebuilds"], r["imbalance"]))
-    print("\nphysics of every distributed run against the plain run on the same box (printed digits):")
+    print("\nphysics of every distributed run against the plain run on the same box (printed digits; "
+          "round-off yardstick, plain 2 threads against 1 on the 100k box: contacts_end %.2e, floor_force %.2e "
+          "relative):" % (yardstick["contacts_end"], yardstick["floor_force"]))
     for c in configurations:
         if c.reference:
             ref = by_name[c.reference].runs[0]
             same = all(run[k] == ref[k] for run in c.runs for k in ("contacts_end", "floor_force"))
+            rel = [abs(float(c.runs[0][k]) - float(ref[k])) / abs(float(ref[k])) for k in ("contacts_end", "floor_force")]
             print("  %-12s contacts_end %s, floor_force %s N  | %s: %s, %s N  %s" % (
                 c.name, c.runs[0]["contacts_end"], c.runs[0]["floor_force"], c.reference, ref["contacts_end"],
-                ref["floor_force"], "equal" if same else "DIFFERENT"))
+                ref["floor_force"], "equal" if same else "differ by %.2e, %.2e" % tuple(rel)))
 
     os.makedirs(args.out, exist_ok=True)
     result = {
@@ -292,7 +311,7 @@ def main():
                             "median_seconds": c.median("seconds"), "median_cpu_seconds": c.median("cpu_seconds"),
                             "runs": c.runs} for c in configurations],
         "ratios": ratios,
-        "physics_check": {"passed": not mismatches, "mismatches": mismatches},
+        "physics_check": {"passed": not mismatches, "mismatches": mismatches, "round_off_yardstick": yardstick},
     }
     json_path, csv_path = os.path.join(args.out, "scaling.json"), os.path.join(args.out, "scaling.csv")
     with open(json_path, "w") as fh:
