@@ -390,6 +390,30 @@ TEST(Decomposition, RebalancesWhenTheGrainsCrowdIntoOnePart) {
   EXPECT_LT(sim->decomposition()->imbalance(), 1.0 + 0.1 * world().size());
 }
 
+TEST(Decomposition, RebalancesAsTheGrainsDriftIntoOnePart) {
+  // Every grain thrown towards the low-x wall at 3 m/s: the slabs of the
+  // high x empty during the run, and the cuts must follow (at a rebuild
+  // whose busiest rank holds more than 1.05 times the mean).
+  if (world().size() == 1) GTEST_SKIP() << "one rank has nothing to balance";
+  auto sim = make_bed(1, false);
+  for (auto& v : sim->particles().velocity) v.x() -= 3.0;
+  DecompositionSettings slabs;
+  slabs.ranks_per_axis = {world().size(), 1, 1};
+  sim->distribute(std::make_unique<DomainDecomposition>(world(), kLower, kUpper, slabs));
+  sim->run(3 * kSteps);  // 0.06 s: the bed drifts half the box's length
+  const DomainDecomposition& d = *sim->decomposition();
+  const std::uint64_t grains = sim->n_particles_total();
+  if (world().rank() == 0)
+    std::printf("ranks %d: %llu rebalances, imbalance %.3f after the last rebuild, %llu grains\n", world().size(),
+                static_cast<unsigned long long>(d.traffic().rebalances), d.imbalance(),
+                static_cast<unsigned long long>(grains));
+  EXPECT_GT(d.traffic().rebalances, 0u);
+  EXPECT_EQ(grains, 12u * 8u * 16u) << "no grain lost or doubled by the moving cuts";
+  // the cuts divide the count, to a layer's granularity (one grain in 16 of
+  // a row between two cuts) and the drift since the rebuild
+  EXPECT_LT(d.imbalance(), 1.0 + 0.1 * world().size());
+}
+
 TEST(DecompositionGrid, SlabsAlongThePipeForTheBoxAndTwoDirectionsForTheChamber) {
   const double reach = 2 * 0.0125 + 0.00105;  // the paper-resolution grading's 2 r_max + skin
   EXPECT_EQ(DomainDecomposition::grid_for(Vec3(3.8, 0.5, 0.5), 4, reach, {0, 0, 0}), (std::array<int, 3>{4, 1, 1}));

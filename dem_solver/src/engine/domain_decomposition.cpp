@@ -233,6 +233,7 @@ DomainDecomposition::Redistribution DomainDecomposition::redistribute(
   const int n_ranks = size(), me = rank();
   const std::size_t n_old = particles.size();
   // rebalance when the busiest rank is above the threshold
+  bool rebalancing = false;
   {
     std::size_t kept = 0;
     for (std::size_t i = 0; i < n_owned; ++i) kept += keep == nullptr || (*keep)[i];
@@ -240,7 +241,8 @@ DomainDecomposition::Redistribution DomainDecomposition::redistribute(
     communicator_.sum(sums, 1);
     communicator_.max(maxima, 1);
     imbalance_ = sums[0] > 0.0 ? maxima[0] / (sums[0] / n_ranks) : 1.0;
-    if (imbalance_ > settings_.rebalance_threshold) {
+    rebalancing = imbalance_ > settings_.rebalance_threshold;
+    if (rebalancing) {
       balance_cuts(particles, n_owned, true, reach);
       ++traffic_.rebalances;
     }
@@ -323,6 +325,12 @@ DomainDecomposition::Redistribution DomainDecomposition::redistribute(
     traffic_.migrated += n_grains;
   }
   out.n_owned = particles.size();
+  if (rebalancing) {  // the imbalance the new cuts left
+    double sums[1] = {static_cast<double>(out.n_owned)}, maxima[1] = {static_cast<double>(out.n_owned)};
+    communicator_.sum(sums, 1);
+    communicator_.max(maxima, 1);
+    imbalance_ = sums[0] > 0.0 ? maxima[0] / (sums[0] / n_ranks) : 1.0;
+  }
 
   exchange_ghosts(particles, reach);
 

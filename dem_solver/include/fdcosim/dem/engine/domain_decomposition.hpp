@@ -123,7 +123,8 @@ class DomainDecomposition {
                                    ParticleStore& particles);
 
   std::size_t n_ghosts() const { return n_ghosts_; }
-  /// Busiest rank's grain count over the mean, at the last rebuild.
+  /// Busiest rank's grain count over the mean after the last rebuild (after
+  /// its rebalance, if it made one).
   double imbalance() const { return imbalance_; }
   const DecompositionTraffic& traffic() const { return traffic_; }
 
