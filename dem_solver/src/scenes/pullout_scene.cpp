@@ -65,6 +65,13 @@ void report_run_cost(Simulation& simulation, std::uint64_t n_steps, std::chrono:
             << 100.0 * search.rebuild_seconds() / std::max(elapsed.count(), 1e-12) << " % of the run), "
             << search.pairs().n_pairs() << " pairs listed (" << 2.0 * double(search.pairs().n_pairs()) / double(radius.size())
             << " per grain)";
+  if (const DomainDecomposition* d = simulation.decomposition()) {
+    const double steps = std::max<double>(1.0, double(n_steps));
+    std::cout << "; " << Communicator::world().size() << " MPI ranks (" << d->dims()[0] << " x " << d->dims()[1]
+              << " x " << d->dims()[2] << "), imbalance " << d->imbalance() << " after the last rebuild, "
+              << d->traffic().rebalances << " rebalances, rank 0's halo " << double(d->traffic().halo.bytes) / steps
+              << " bytes a step";
+  }
   if (const Simulation::OverlapRecord& deepest = simulation.largest_overlap_seen(); deepest.step >= 0)
     std::cout << "; largest overlap " << deepest.overlap.ratio << " of the smaller radius (grains "
               << deepest.overlap.id1 << " and " << deepest.overlap.id2 << ", step " << deepest.step << ", t = "
