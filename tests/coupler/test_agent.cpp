@@ -119,9 +119,10 @@ TEST(Agent, RunsItsDemUnderMpirunAndNothingElse) {
                                        "fdcosim-dem");
   std::vector<std::string> lines;
   EXPECT_EQ(wait_for_exit(agent, process, lines, 60.0), 0);
+  // both ranks ran; rank 0 alone prints (dem_solver/README.md, "Several MPI ranks")
   EXPECT_EQ(std::count_if(lines.begin(), lines.end(), [](const std::string& l) { return l.rfind("usage:", 0) == 0; }),
-            2)
-      << "each of the 2 ranks prints the usage once";
+            1)
+      << "rank 0 prints the usage, once";
   try {
     agent.start({"mpirun", "-np", "2", "bash", "-c", "touch /tmp/owned"}, "mpirun");
     FAIL() << "the agent ran bash under mpirun";
