@@ -37,6 +37,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -339,7 +341,35 @@ TEST(Decomposition, StateSavedOnRanksRestartsOnOneRankAndOnTheRanks) {
   EXPECT_LE(largest_position_difference(uninterrupted, on_ranks), 10.0 * roundoff);
   EXPECT_NEAR(on_one.energy.kinetic(), uninterrupted.energy.kinetic(),
               10.0 * std::abs(perturbed.energy.kinetic() - one.energy.kinetic()) + 1e-12);
+  // ctest keeps the 4-rank run's file for the runs on other rank counts (below)
+  if (const char* keep = std::getenv("FDCOSIM_TEST_STATE_DIR"); keep != nullptr && world().size() == 4)
+    std::filesystem::copy_file(path, std::filesystem::path(keep) / "state_saved_on_4_ranks.h5",
+                               std::filesystem::copy_options::overwrite_existing);
   std::remove(path.c_str());
+}
+
+// The state the 4-rank run saved (ctest runs that one first) continues on
+// this run's rank count as the run not interrupted did, to the same bound.
+TEST(Decomposition, StateSavedOnFourRanksRestartsOnTheseRanks) {
+  const char* dir = std::getenv("FDCOSIM_TEST_STATE_DIR");
+  if (dir == nullptr) GTEST_SKIP() << "run by ctest, after the 4-rank run that saves the state";
+  const std::filesystem::path path = std::filesystem::path(dir) / "state_saved_on_4_ranks.h5";
+  auto restarted = make_bed(1, true);
+  // collective: rank 0 gets here after it saved the file (the test above)
+  restarted->distribute(std::make_unique<DomainDecomposition>(world(), kLower, kUpper));
+  int saved = world().rank() == 0 && std::filesystem::exists(path) ? 1 : 0;
+  world().broadcast(&saved, sizeof saved, 0);  // every rank fails alike, none waits for another
+  ASSERT_TRUE(saved) << path << ": the 4-rank run (dem_mpi.test_decomposition.ranks4) saves it";
+  load_state(*restarted, path);
+  restarted->run(kSteps - kSteps / 2);
+  const Summary on_these = summarise(*restarted);
+  if (world().rank() != 0) return;
+  const Summary one = run_alone(1), perturbed = run_alone(1, true);
+  const double difference = largest_position_difference(one, on_these);
+  std::printf("ranks %d: the state saved on 4 ranks, continued here: %.3e radii from one rank's run (1 ulp: %.3e)\n",
+              world().size(), difference, largest_position_difference(one, perturbed));
+  ASSERT_EQ(on_these.grains.size(), one.grains.size());
+  EXPECT_LE(difference, 10.0 * largest_position_difference(one, perturbed));
 }
 
 TEST(Decomposition, OneRankUnderMpiIsThePlainRunBitForBit) {

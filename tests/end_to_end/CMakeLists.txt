@@ -46,4 +46,5 @@ add_test(NAME end_to_end.dem_ranks
          COMMAND ${FDCOSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_dem_ranks.py
                  ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_SOURCE_DIR}/pullout_tiny.toml
                  ${CMAKE_CURRENT_BINARY_DIR}/dem_ranks_work)
-set_tests_properties(end_to_end.dem_ranks PROPERTIES LABELS "end_to_end;mpi" TIMEOUT 600 SKIP_RETURN_CODE 77)
+set_tests_properties(end_to_end.dem_ranks PROPERTIES LABELS "end_to_end;mpi" TIMEOUT 600 SKIP_RETURN_CODE 77
+                     ENVIRONMENT "OMPI_MCA_mpi_yield_when_idle=1")  # its ranks yield the cores the other tests use
