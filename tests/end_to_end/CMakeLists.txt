@@ -40,7 +40,7 @@ add_test(NAME end_to_end.tcp_namespaces
 set_tests_properties(end_to_end.tcp_namespaces PROPERTIES LABELS end_to_end TIMEOUT 600 SKIP_RETURN_CODE 77)
 
 # The tiny case with its DEM on 2 MPI ranks ([dem] ranks = 2) against one
-# rank: round-off until the flow amplifies it, the peak within 3 %, every
+# rank: round-off until the flow amplifies it, the peak within 8 %, every
 # output written (test_dem_ranks.py says why these bounds). Skipped without mpirun.
 add_test(NAME end_to_end.dem_ranks
          COMMAND ${FDCOSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_dem_ranks.py
