@@ -306,7 +306,8 @@ TEST(Decomposition, PulledPipeEqualsOneRankToRoundOff) {
 // at the next step, which changes its sums' order as a rank count does).
 // The file holds the grains in the order of their ids, whatever the ranks.
 TEST(Decomposition, StateSavedOnRanksRestartsOnOneRankAndOnTheRanks) {
-  const std::string path = "/tmp/fdcosim_test_mpi_state_" + std::to_string(world().size()) + ".h5";
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("fdcosim_test_mpi_state_" + std::to_string(world().size()) + ".h5")).string();
   auto straight = make_bed(1, true);
   straight->distribute(std::make_unique<DomainDecomposition>(world(), kLower, kUpper));
   straight->run(kSteps);
