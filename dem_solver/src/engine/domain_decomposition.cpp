@@ -207,6 +207,13 @@ void DomainDecomposition::balance_cuts(const ParticleStore& particles, std::size
   }
 }
 
+double DomainDecomposition::imbalance_of(std::size_t n_own) {
+  double sum = static_cast<double>(n_own), max = sum;
+  communicator_.sum(&sum, 1);
+  communicator_.max(&max, 1);
+  return sum > 0.0 ? max / (sum / size()) : 1.0;
+}
+
 void DomainDecomposition::distribute(ParticleStore& all, double reach) {
   choose_grid(reach);
   balance_cuts(all, all.size(), false, reach);  // every rank holds the whole scene: no reduction
@@ -217,11 +224,7 @@ void DomainDecomposition::distribute(ParticleStore& all, double reach) {
     n_mine += mine[i];
   }
   all.compact(mine);
-  const double n = static_cast<double>(n_mine);
-  double sums[1] = {n}, maxima[1] = {n};
-  communicator_.sum(sums, 1);
-  communicator_.max(maxima, 1);
-  imbalance_ = sums[0] > 0.0 ? maxima[0] / (sums[0] / size()) : 1.0;
+  imbalance_ = imbalance_of(n_mine);
   swaps_.clear();
   n_ghosts_ = 0;
 }
@@ -237,10 +240,7 @@ DomainDecomposition::Redistribution DomainDecomposition::redistribute(
   {
     std::size_t kept = 0;
     for (std::size_t i = 0; i < n_owned; ++i) kept += keep == nullptr || (*keep)[i];
-    double sums[1] = {static_cast<double>(kept)}, maxima[1] = {static_cast<double>(kept)};
-    communicator_.sum(sums, 1);
-    communicator_.max(maxima, 1);
-    imbalance_ = sums[0] > 0.0 ? maxima[0] / (sums[0] / n_ranks) : 1.0;
+    imbalance_ = imbalance_of(kept);
     rebalancing = imbalance_ > settings_.rebalance_threshold;
     if (rebalancing) {
       balance_cuts(particles, n_owned, true, reach);
@@ -326,10 +326,7 @@ DomainDecomposition::Redistribution DomainDecomposition::redistribute(
   }
   out.n_owned = particles.size();
   if (rebalancing) {  // the imbalance the new cuts left
-    double sums[1] = {static_cast<double>(out.n_owned)}, maxima[1] = {static_cast<double>(out.n_owned)};
-    communicator_.sum(sums, 1);
-    communicator_.max(maxima, 1);
-    imbalance_ = sums[0] > 0.0 ? maxima[0] / (sums[0] / n_ranks) : 1.0;
+    imbalance_ = imbalance_of(out.n_owned);
   }
 
   exchange_ghosts(particles, reach);

@@ -132,6 +132,8 @@ class DomainDecomposition {
   void choose_grid(double reach);
   void balance_cuts(const ParticleStore& particles, std::size_t n_counted, bool reduce, double reach);
   void exchange_ghosts(ParticleStore& particles, double reach);
+  /// The busiest rank's count over the mean, for this rank's `n_own` (collective).
+  double imbalance_of(std::size_t n_own);
 
   Communicator& communicator_;
   Vec3 lower_, upper_;
