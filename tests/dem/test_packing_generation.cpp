@@ -13,7 +13,11 @@
 //   stress lies between the top and bottom stresses' orders (0.3–2 × the
 //   mid-depth vertical stress, for K0 ≈ 0.3–1);
 // - the bed is in equilibrium (unbalanced force ratio below the threshold);
-// - the friction is lowered only after a round at rest (second test).
+// - the friction is lowered only after a round at rest (second test);
+// - a bed with a free surface (no surcharge) compacts to its porosity too,
+//   the top wall resting on it (last test).
+#include "dem_test_scenes.hpp"
+
 #include "fdcosim/dem/scenes/box_scene.hpp"
 #include "fdcosim/dem/scenes/packing.hpp"
 #include "fdcosim/dem/scenes/packing_generator.hpp"
@@ -194,6 +198,41 @@ TEST(PackingGeneration, LowersFrictionOnlyAfterARoundAtRest) {
   EXPECT_EQ(last.stage, "restore");
   EXPECT_LT(last.porosity, 0.41 + 0.0025 + 1e-4);
   EXPECT_GT(last.porosity, 0.41 - 0.0025);
+}
+
+// A bed whose surface is free ([dem.box] surcharge = 0, as the whole chamber
+// of cases/pullout_chamber): a servo wall at a target of 0 only retreats, so
+// the top wall used to stay where the raised cloud put it and the porosity,
+// measured up to it, stayed at the loose cloud's (0.517 for the chamber's
+// slice). The scene's packing makes the wall rest on the surface with a
+// tenth of a median grain layer's weight (free_surface_stress). Checked: the
+// porosity reaches 0.41 within the ± 0.005 of the first test; the top wall
+// carries at most twice that resting stress (the servo's residual; without
+// it the wall would be off the bed, carrying nothing, or pressing it); the
+// floor carries the whole weight within 5 % (frictionless walls: the first
+// test's bound).
+TEST(PackingGeneration, AFreeSurfaceBedCompactsUnderARestingTopWall) {
+  const std::string text =
+      "[dem]\nscene = \"deposition\"\nthreads = 1\n"
+      "[dem.soil]\npsd = [[0.012, 0.0], [0.016, 50.0], [0.020, 100.0]]\n"
+      "[dem.walls]\nfriction_angle = 0.0\n"
+      "[dem.box]\nsize = [0.16, 0.16, 0.4]\nsurcharge = 0.0\n"
+      "[dem.pipe]\nenabled = false\n"
+      "[dem.packing]\nporosity = 0.41\nloose_porosity = 0.44\nseed = 3\ndeposition_friction_angle = 15.0\n"
+      "friction_reduction = 0.7\nmin_settle_time = 0.005\n"
+      "[dem.output]\nsnapshots = false\n";
+  const SceneSettings s = read_scene_settings(casefile::CaseFile::parse(text, "free_surface.toml"));
+  const double resting = free_surface_stress(s);
+  EXPECT_NEAR(resting, 0.1 * 2720.0 * 9.81 * 0.59 * 0.016, 1e-9);
+  const auto out = testing::fresh_temp_dir("free_surface");
+  SceneModel model = generate_scene_packing(s, out, [](const std::string& line) { std::cout << line << "\n"; });
+  const double porosity = model.box->porosity(*model.simulation);
+  EXPECT_NEAR(porosity, 0.41, 0.005);
+  EXPECT_GT(model.box->top_stress(), 0.0) << "the top wall is off the bed";
+  EXPECT_LT(model.box->top_stress(), 2.0 * resting);
+  const double weight_stress = solid_volume(model.simulation->particles()) * 2720.0 * 9.81 / (0.16 * 0.16);
+  EXPECT_NEAR(model.box->bottom_stress() / (weight_stress + model.box->top_stress()), 1.0, 0.05);
+  std::filesystem::remove_all(out);
 }
 
 }  // namespace

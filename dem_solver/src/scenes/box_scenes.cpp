@@ -413,6 +413,20 @@ void write_radial_profile(const SceneModel& model, const Simulation& grains, con
 
 }  // namespace
 
+double free_surface_stress(const SceneSettings& s) {
+  // A bed whose surface is free (no surcharge): a servo wall whose target is
+  // 0 only ever retreats, so the top wall stayed where the raised cloud put
+  // it, the container measured up to it, and the porosity never came down to
+  // its target (the chamber's slice: 0.517 after the growth, 0.527 after a
+  // round). While the packing is made the wall rests on the surface with the
+  // weight of a tenth of one median grain's layer, rho_s g (1 - n) d50 / 10:
+  // 24 Pa at the paper-resolution grading, 0.25 % of the geostatic stress at
+  // the chamber pipe's depth (0.6 m), so the bed is that of a free surface.
+  const double d50 = ParticleSizeDistribution(s.psd).diameter_at_fraction(0.5);
+  constexpr double kGravity = 9.81;
+  return 0.1 * s.soil.density * kGravity * (1.0 - s.porosity) * d50;
+}
+
 SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem::path& out,
                                   const std::function<void(const std::string&)>& log) {
   std::filesystem::create_directories(out);
@@ -422,6 +436,7 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
   // it went down by 25 mm in the quick case: the loose cloud under it is
   // 10 % thicker than the packed soil).
   SceneSettings grown = s;
+  if (s.surcharge == 0.0) grown.servo.target_stress = free_surface_stress(s);
   if (s.has_pipe && s.pipe_settles && s.loose_porosity > s.porosity) {
     const double height = s.box.upper[2] - s.box.lower[2];
     const double footprint = (s.box.upper[0] - s.box.lower[0]) * (s.box.upper[1] - s.box.lower[1]);
@@ -452,6 +467,10 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
     line << "; " << shell_grains << " of them in a shell " << s.shell->thickness * 1e3
          << " mm thick around the pipe (d50 "
          << ParticleSizeDistribution(s.shell->psd).diameter_at_fraction(0.5) * 1e3 << " mm)";
+  }
+  if (s.surcharge == 0.0) {
+    line << "; no surcharge: the top wall rests on the free surface with " << std::setprecision(3)
+         << grown.servo.target_stress << " Pa while the packing is made (a tenth of a median grain's layer)";
   }
   log(line.str());
   std::ofstream stages;
@@ -508,6 +527,17 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
       line << ": past [dem.pull] overlap_warning = " << s.overlap_warning
            << ", the linear contact law is stretched (the pull stops past overlap_limit = " << s.overlap_limit << ")";
     log(line.str());
+    // The rounds stop at the target, but a bed set moving by the last
+    // lowering of the friction goes on densifying when it is restored.
+    if (std::abs(porosity - s.porosity) > s.generation.porosity_tolerance) {
+      std::ostringstream warning;
+      warning << std::setprecision(4) << "warning: the packing's porosity " << porosity
+              << " is outside [dem.packing] porosity = " << s.porosity << " +/- porosity_tolerance = "
+              << s.generation.porosity_tolerance
+              << " (stages.csv: the bed densified after the last round; a friction_reduction nearer 1 "
+                 "lowers the friction in smaller steps)";
+      log(warning.str());
+    }
   }
   Packing result = packing_of(grains.particles(), model.box->box());
   if (const WallMembrane* membrane = model.box->top().membrane()) result.top_membrane_offsets = membrane->offsets();

@@ -145,13 +145,17 @@ void distribute_under_mpi(SceneModel& model);
 /// flexible top wall (Packing::top_membrane_offsets).
 Packing packing_of(const SceneModel& model);
 
-/// Generates the packing (staged, around the rigid pipe if any), writing
-/// packing.h5, packing.csv, state.h5 and stages.csv into out_dir; returns
-/// the model in its final state. `log` receives one line per stage.
 /// Arms the guards of a pull (the coupled pull-out, the rigid-pipe scene's
 /// pull) from [dem.pull] overlap_limit and tunnelled_limit.
 void apply_pull_guards(const SceneSettings& settings, Simulation& simulation);
 
+/// The stress the top wall rests on a free surface with (surcharge 0) while
+/// a packing is made: a tenth of the weight of one median grain's layer, Pa.
+double free_surface_stress(const SceneSettings& settings);
+
+/// Generates the packing (staged, around the rigid pipe if any), writing
+/// packing.h5, packing.csv, state.h5 and stages.csv into out_dir; returns
+/// the model in its final state. `log` receives one line per stage.
 SceneModel generate_scene_packing(const SceneSettings& settings, const std::filesystem::path& out_dir,
                                   const std::function<void(const std::string&)>& log);
 
