@@ -41,7 +41,7 @@ struct SmallBox {
 
 // A 0.1 m cube of the paper's particles (Table 2) grown from a loose cloud
 // under the 5.6 kPa servo top wall.
-SmallBox make_small_box() {
+SmallBox make_small_box(double loose_porosity = 0.5) {
   SmallBox b;
   MaterialTable materials;
   PairProperties soil_pair;  // Table 2
@@ -55,7 +55,7 @@ SmallBox make_small_box() {
   CloudSettings cloud;
   cloud.box = Box{{0, 0, 0}, {0.1, 0.1, 0.1}};
   cloud.porosity = 0.41;
-  cloud.loose_porosity = 0.5;
+  cloud.loose_porosity = loose_porosity;
   cloud.seed = 2;
   b.packing = make_cloud(b.psd, cloud);
   Packing scaled = b.packing;
@@ -198,6 +198,30 @@ TEST(PackingGeneration, LowersFrictionOnlyAfterARoundAtRest) {
   EXPECT_EQ(last.stage, "restore");
   EXPECT_LT(last.porosity, 0.41 + 0.0025 + 1e-4);
   EXPECT_GT(last.porosity, 0.41 - 0.0025);
+}
+
+// A cloud grown near its porosity under the surcharge can reach the target
+// in the settle that follows the growth (the paper-resolution box grown at
+// 0.44 went on to 0.399 there, past the tolerance): that settle stops at the
+// target as the rounds do. Here the cloud grown at 0.45 and 5° settles to
+// 0.4167 (measured), so a target of 0.42 is passed in that settle. Checked:
+// no compaction round was needed, and the settle ended at the target, at
+// most + 0.0025 above it (where the rounds stop) and not more than 0.0025
+// below (one check interval of densification, as the third test); without
+// the stop it ends at 0.4167.
+TEST(PackingGeneration, AGrowthThatReachesThePorosityStopsThere) {
+  SmallBox b = make_small_box(0.45);
+  GenerationSettings generation;
+  generation.deposition_friction_angle = 5.0 / 57.29577951308232;
+  generation.min_settle_time = 0.005;
+  generation.target_porosity = 0.42;
+  const auto reports =
+      generate_packing(*b.simulation, *b.scene, b.soil, b.packing.radii, generation, print_stage);
+  ASSERT_EQ(reports.size(), 2u) << "compaction rounds were needed: the growth did not reach the target";
+  EXPECT_EQ(reports.front().stage, "grow");
+  EXPECT_LE(reports.front().porosity, 0.42 + 0.5 * generation.porosity_tolerance);
+  EXPECT_GE(reports.front().porosity, 0.42 - 0.5 * generation.porosity_tolerance);
+  EXPECT_NEAR(reports.back().porosity, 0.42, generation.porosity_tolerance);
 }
 
 // A bed whose surface is free ([dem.box] surcharge = 0, as the whole chamber

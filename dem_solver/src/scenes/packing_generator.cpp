@@ -212,7 +212,11 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
                           return trace.last_porosity() <= stop_at;
                         });
   };
-  record(densifying(report("grow", simulation, scene, friction, settle_traced("settle", 0.0))));
+  // A cloud grown near its porosity under a surcharge reaches the target in
+  // this first settle (the paper-resolution box grown at 0.44: 0.399 by its
+  // end, past the tolerance): it stops there, as the rounds below do.
+  const double upper = settings.target_porosity + 0.5 * settings.porosity_tolerance;
+  record(densifying(report("grow", simulation, scene, friction, settle_traced("settle", upper))));
 
   // 2. compact: lower the friction until the porosity reaches the target.
   // A bed still densifying at the end of a round would go on densifying at
@@ -222,7 +226,6 @@ std::vector<StageReport> generate_packing(Simulation& simulation, BoxScene& scen
   // the bed no longer densifying (at rest, or the porosity has stopped
   // falling), and a round stops as soon as the porosity is reached (step 3
   // then locks it in).
-  const double upper = settings.target_porosity + 0.5 * settings.porosity_tolerance;
   for (int round = 1; round <= settings.max_compaction_rounds; ++round) {
     if (scene.porosity(simulation) <= upper) break;
     if (!reports.back().still_densifying) {
