@@ -423,8 +423,8 @@ double free_surface_stress(const SceneSettings& s) {
   // 24 Pa at the paper-resolution grading, 0.25 % of the geostatic stress at
   // the chamber pipe's depth (0.6 m), so the bed is that of a free surface.
   const double d50 = ParticleSizeDistribution(s.psd).diameter_at_fraction(0.5);
-  constexpr double kGravity = 9.81;
-  return 0.1 * s.soil.density * kGravity * (1.0 - s.porosity) * d50;
+  const double gravity = IntegratorSettings{}.gravity.norm();  // the scenes' gravity
+  return 0.1 * s.soil.density * gravity * (1.0 - s.porosity) * d50;
 }
 
 SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem::path& out,
