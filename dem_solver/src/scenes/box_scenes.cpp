@@ -436,7 +436,8 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
   // it went down by 25 mm in the quick case: the loose cloud under it is
   // 10 % thicker than the packed soil).
   SceneSettings grown = s;
-  if (s.surcharge == 0.0) grown.servo.target_stress = free_surface_stress(s);
+  const bool free_surface = s.surcharge == 0.0;
+  if (free_surface) grown.servo.target_stress = free_surface_stress(s);
   if (s.has_pipe && s.pipe_settles && s.loose_porosity > s.porosity) {
     const double height = s.box.upper[2] - s.box.lower[2];
     const double footprint = (s.box.upper[0] - s.box.lower[0]) * (s.box.upper[1] - s.box.lower[1]);
@@ -468,7 +469,7 @@ SceneModel generate_scene_packing(const SceneSettings& s, const std::filesystem:
          << " mm thick around the pipe (d50 "
          << ParticleSizeDistribution(s.shell->psd).diameter_at_fraction(0.5) * 1e3 << " mm)";
   }
-  if (s.surcharge == 0.0) {
+  if (free_surface) {
     line << "; no surcharge: the top wall rests on the free surface with " << std::setprecision(3)
          << grown.servo.target_stress << " Pa while the packing is made (a tenth of a median grain's layer)";
   }
