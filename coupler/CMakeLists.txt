@@ -30,6 +30,7 @@ add_library(fdcosim_launcher
   src/report.cpp
   src/case_check.cpp
   src/run_case.cpp
+  src/ensemble.cpp
   src/delegated_commands.cpp
   src/stage_cache.cpp
   src/stage_pipeline.cpp
@@ -54,7 +55,7 @@ if(NOT FDCOSIM_PYTHON)
   find_program(FDCOSIM_PYTHON python3 REQUIRED)
 endif()
 target_compile_definitions(fdcosim_launcher PRIVATE FDCOSIM_PYTHON="${FDCOSIM_PYTHON}")
-foreach(script pullout_report.py plot_triaxial.py paper_reference.py energy_balance.py shear_band.py study.py study_analysis.py calibrate_interface.py)
+foreach(script pullout_report.py ensemble_report.py plot_triaxial.py paper_reference.py energy_balance.py shear_band.py study.py study_analysis.py calibrate_interface.py)
   configure_file(${PROJECT_SOURCE_DIR}/tools/${script} ${CMAKE_BINARY_DIR}/share/fdcosim/${script} COPYONLY)
 endforeach()
 

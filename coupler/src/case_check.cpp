@@ -13,6 +13,7 @@
 #include "fdcosim/coupler/settings.hpp"
 #include "fdcosim/launcher/child_process.hpp"
 #include "fdcosim/launcher/commands.hpp"
+#include "fdcosim/launcher/ensemble.hpp"
 #include "fdcosim/launcher/mpi_command.hpp"
 #include "fdcosim/launcher/placement.hpp"
 #include "fdcosim/launcher/programs.hpp"
@@ -85,6 +86,7 @@ int check_resolved_case(const ResolvedCase& resolved, const std::filesystem::pat
   const std::vector<StagePlan> stages = read_naming_overrides(overrides, [&] {
     const std::vector<StagePlan> plans = read_stage_plans(root);
     read_report_command(root, tools_dir(bin_dir));
+    read_ensemble(root, tools_dir(bin_dir), overrides);
     coupler::validate_top_level(root);
     return plans;
   });
@@ -106,7 +108,8 @@ int check_resolved_case(const ResolvedCase& resolved, const std::filesystem::pat
   }
   out << file.file().string() << (overrides.empty() ? "" : " with its --set overrides")
       << ": [case], [coupling], [output]" << (stages.empty() ? "" : ", [stages]")
-      << (root.has("report") ? ", [report]" : "") << " are valid" << std::endl;
+      << (root.has("report") ? ", [report]" : "") << (root.has("ensemble") ? ", [ensemble]" : "") << " are valid"
+      << std::endl;
   // The solvers check a file: with overrides, the resolved case written into a scratch folder.
   std::optional<ScratchFolder> scratch;
   if (!overrides.empty()) scratch.emplace();

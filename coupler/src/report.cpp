@@ -10,10 +10,6 @@ namespace {
 
 constexpr const char* placeholder_names[] = {"results", "case", "wall_time"};
 
-const char* const command_doc =
-    "what to run after a successful run: a tool of tools/ or an absolute path, then its arguments, "
-    "with {results}, {case}, {wall_time}";
-
 std::vector<std::string> words_of(const std::string& text) {
   std::istringstream in(text);
   std::vector<std::string> words;
@@ -84,25 +80,32 @@ void read_expected_error(const casefile::Section& report) {
 
 }  // namespace
 
+ReportCommand read_tool_command(const casefile::Section& section, std::string_view key,
+                                const std::filesystem::path& tools, std::string_view what) {
+  const std::string doc = std::string(what) + ": a tool of tools/ or an absolute path, then its arguments, "
+                          "with {results}, {case}, {wall_time}";
+  const std::vector<std::string> words = words_of(section.required_text(key, {}, doc));
+  if (words.empty()) section.fail(key, "expected a program and its arguments (" + doc + ")");
+  for (const auto& word : words)
+    if (const std::string problem = placeholder_problem(word); !problem.empty()) section.fail(key, problem);
+  if (words[0].find('{') != std::string::npos) section.fail(key, "expected a program first, not a placeholder");
+  ReportCommand command;
+  command.program = std::filesystem::path(words[0]).is_absolute() ? std::filesystem::path(words[0]) : tools / words[0];
+  if (!std::filesystem::is_regular_file(command.program))
+    section.fail(key, "no program " + command.program.string() +
+                          " (a relative name is a tool of tools/, built into " + tools.string() +
+                          ": build the project, or give an absolute path)");
+  command.args.assign(words.begin() + 1, words.end());
+  return command;
+}
+
 std::optional<ReportCommand> read_report_command(const casefile::Section& root, const std::filesystem::path& tools) {
   const auto report = root.optional_section("report");
   if (!report) return std::nullopt;
   if (report->has("script"))
     report->fail("script", "replaced by [report] command, e.g. command = \"pullout_report.py {results} --case-name "
                            "{case} --wall-time {wall_time}\"");
-  const std::vector<std::string> words = words_of(report->required_text("command", {}, command_doc));
-  if (words.empty()) report->fail("command", std::string("expected a program and its arguments (") + command_doc + ")");
-  for (const auto& word : words)
-    if (const std::string problem = placeholder_problem(word); !problem.empty()) report->fail("command", problem);
-  if (words[0].find('{') != std::string::npos)
-    report->fail("command", "expected a program first, not a placeholder");
-  ReportCommand command;
-  command.program = std::filesystem::path(words[0]).is_absolute() ? std::filesystem::path(words[0]) : tools / words[0];
-  if (!std::filesystem::is_regular_file(command.program))
-    report->fail("command", "no program " + command.program.string() +
-                                " (a relative name is a tool of tools/, built into " + tools.string() +
-                                ": build the project, or give an absolute path)");
-  command.args.assign(words.begin() + 1, words.end());
+  ReportCommand command = read_tool_command(*report, "command", tools, "what to run after a successful run");
   read_expected_error(*report);
   report->finish();
   return command;

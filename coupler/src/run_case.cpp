@@ -7,6 +7,7 @@
 #include "fdcosim/case/case_reader.hpp"
 #include "fdcosim/launcher/case_check.hpp"
 #include "fdcosim/launcher/commands.hpp"
+#include "fdcosim/launcher/ensemble.hpp"
 #include "fdcosim/launcher/programs.hpp"
 #include "fdcosim/coupler/settings.hpp"
 #include "fdcosim/launcher/report.hpp"
@@ -32,6 +33,16 @@ int run_case(const RunOptions& options) {
     }
   }
   const casefile::CaseFile file = resolved.read();
+  if (const auto ensemble = read_ensemble(file.root(), tools_dir(options.bin_dir), options.overrides)) {
+    if (options.resume)
+      throw std::runtime_error(std::string("the case runs over the packings of [ensemble] seeds: resume one of its "
+                                           "runs, fdcosim run CASE --set ") +
+                               ensemble_seed_key + "=S --resume OUT/seed-S");
+    const std::filesystem::path out =
+        options.out ? *options.out : coupler::read_case_settings(file.root()).output_dir;
+    return run_ensemble(options, *ensemble, out,
+                        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count());
+  }
   // Read before anything starts: a bad [report] is refused now, not after the run.
   const std::optional<ReportCommand> report = read_report_command(file.root(), tools_dir(options.bin_dir));
   const std::vector<StagePlan> stages = read_stage_plans(file.root());

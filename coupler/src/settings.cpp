@@ -148,8 +148,9 @@ void validate_top_level(const casefile::Section& root) {
   // [checkpoint] to the coupler (read_checkpoint_settings), [placement] to
   // the launcher (placement.hpp);
   // [calibration] and [report] to the launcher's other commands, [stages]
-  // to the launcher's stage pipeline (validated by read_stage_plans).
-  root.skip({"fe", "dem", "calibration", "report", "stages", "checkpoint", "placement"});
+  // to the launcher's stage pipeline (validated by read_stage_plans),
+  // [ensemble] to the launcher (ensemble.hpp).
+  root.skip({"fe", "dem", "calibration", "report", "stages", "checkpoint", "placement", "ensemble"});
   root.finish();
 }
 

@@ -48,3 +48,11 @@ add_test(NAME end_to_end.dem_ranks
                  ${CMAKE_CURRENT_BINARY_DIR}/dem_ranks_work)
 set_tests_properties(end_to_end.dem_ranks PROPERTIES LABELS "end_to_end;mpi" TIMEOUT 600 SKIP_RETURN_CODE 77
                      ENVIRONMENT "OMPI_MCA_mpi_yield_when_idle=1")  # its ranks yield the cores the other tests use
+
+# The tiny case over two packings ([ensemble]): each seed its own run and
+# packing, the case's answer their mean; a bad seed list refused first.
+add_test(NAME end_to_end.ensemble
+         COMMAND ${FDCOSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_ensemble.py
+                 ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_SOURCE_DIR}/pullout_tiny.toml
+                 ${CMAKE_CURRENT_BINARY_DIR}/ensemble_work)
+set_tests_properties(end_to_end.ensemble PROPERTIES LABELS end_to_end TIMEOUT 600)

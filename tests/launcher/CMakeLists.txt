@@ -1,4 +1,5 @@
-add_executable(test_launcher_stages test_stage_cache.cpp test_stage_pipeline.cpp test_case_overrides.cpp)
+add_executable(test_launcher_stages test_stage_cache.cpp test_stage_pipeline.cpp test_case_overrides.cpp
+  test_ensemble.cpp)
 target_link_libraries(test_launcher_stages PRIVATE fdcosim_launcher GTest::gtest_main)
 gtest_discover_tests(test_launcher_stages TEST_PREFIX "launcher." PROPERTIES LABELS launcher)
 

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fdcosim/case/case_reader.hpp"
@@ -36,6 +37,12 @@ struct ReportContext {
   std::string case_name;          ///< {case}
   double wall_seconds = 0.0;      ///< {wall_time}
 };
+
+/// The command of `key` in `section`, read as [report] command is (the
+/// words, the placeholders, the program found); `what` says what it is for
+/// in the error. CaseError naming the key otherwise.
+ReportCommand read_tool_command(const casefile::Section& section, std::string_view key,
+                                const std::filesystem::path& tools, std::string_view what);
 
 /// Reads and validates `[report]` (its command, and the optional
 /// [report.expected_error] the pull-out report states); std::nullopt when the
