@@ -13,7 +13,8 @@
 
 namespace fdcosim::launcher {
 
-ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& argv, pid_t process_group)
+ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& argv, pid_t process_group,
+                           const std::vector<std::string>& environment)
     : name_(std::move(name)) {
   int out[2], err[2];
   if (::pipe2(out, O_CLOEXEC) != 0 || ::pipe2(err, O_CLOEXEC) != 0)
@@ -21,6 +22,11 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  // The child's environment, made before fork (nothing may allocate after it).
+  std::vector<char*> env;
+  for (char** e = environ; e && *e; ++e) env.push_back(*e);
+  for (const auto& e : environment) env.push_back(const_cast<char*>(e.c_str()));
+  env.push_back(nullptr);
   const pid_t parent = ::getpid();
   pid_ = ::fork();
   if (pid_ < 0) throw std::runtime_error("cannot fork for " + name_ + ": " + std::strerror(errno));
@@ -31,7 +37,7 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
     if (::getppid() != parent) ::_exit(127);  // the launcher died before prctl
     ::dup2(out[1], STDOUT_FILENO);
     ::dup2(err[1], STDERR_FILENO);
-    ::execv(args[0], args.data());
+    ::execve(args[0], args.data(), env.data());
     const char message[] = "fdcosim: cannot execute the program\n";
     (void)!::write(STDERR_FILENO, message, sizeof message - 1);
     ::_exit(127);

@@ -93,6 +93,7 @@ class Supervisor {
     read_stage_plans(root);  // validated (and marked read) here; run by run_case
     if (plan_.stage_solver) settings.participants = {*plan_.stage_solver};
     const bool coupled = settings.has(Role::fe) && settings.has(Role::dem);
+    coupled_ = coupled;
     const coupler::CouplingSettings coupling = coupler::read_coupling_settings(root, coupled);
     placement_ = read_placement(root, coupling, coupled);
     mpi_ = read_mpi_request(root);
@@ -186,12 +187,17 @@ class Supervisor {
       w->owned = std::make_unique<ManualProcess>(name, *watched_.front()->child);
       w->child = w->owned.get();
     } else {
-      auto child = std::make_unique<ChildProcess>(name, argv, group_);
+      auto child = std::make_unique<ChildProcess>(name, argv, group_, environment_of(role));
       if (group_ == 0) group_ = child->pid();
       w->child = child.get();
       w->owned = std::move(child);
     }
     watched_.push_back(std::move(w));
+  }
+
+  std::vector<std::string> environment_of(std::optional<Role> role) const {
+    return solver_environment(role, plan_.stage.has_value(), coupled_,
+                              placement_.of(Role::fe).kind == Placement::Kind::local);
   }
 
   /// With [coupling.security] curve = true the agent link is CurveZMQ too:
@@ -399,6 +405,7 @@ class Supervisor {
   std::string endpoint_;
   pid_t group_ = 0;
   PlacementSettings placement_;
+  bool coupled_ = false;  ///< the case couples the FE and the DEM
   std::optional<MpiRequest> mpi_;  ///< [dem] ranks > 1
   bool mpi_started_ = false;       ///< a local mpirun runs the DEM
   protocol::SecuritySettings security_;
@@ -419,6 +426,13 @@ RunOutcome supervise_run(const RunOptions& options, const ResolvedCase& resolved
   outcome.output_dir = supervisor.output_dir();
   outcome.case_name = supervisor.case_name();
   return outcome;
+}
+
+std::vector<std::string> solver_environment(std::optional<protocol::Role> role, bool stage, bool coupled,
+                                            bool fe_here) {
+  if (role != Role::dem || stage || !coupled || !fe_here) return {};
+  if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return {};
+  return {"OMP_WAIT_POLICY=passive"};
 }
 
 }  // namespace fdcosim::launcher

@@ -1,14 +1,19 @@
 // Small parts of the launcher: the progress line (its round trip, the
 // monitor names it refuses, what it shows and the rate / ETA), and the
-// endpoint conventions.
+// endpoint conventions, the environment a solver is started with.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
 
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "fdcosim/coupler/endpoints.hpp"
+#include "fdcosim/launcher/child_process.hpp"
 #include "fdcosim/launcher/progress.hpp"
+#include "fdcosim/launcher/supervisor.hpp"
 #include "fdcosim/protocol/progress_line.hpp"
 
 namespace fdcosim::launcher {
@@ -107,6 +112,47 @@ TEST(Endpoints, IpcSocketFileIsThePathOfAnIpcEndpointOnly) {
   EXPECT_EQ(coupler::ipc_socket_file("ipc:///r/coupler.ipc"), "/r/coupler.ipc");
   EXPECT_EQ(coupler::ipc_socket_file("tcp://127.0.0.1:5555"), "");
   EXPECT_EQ(coupler::ipc_socket_file("inproc://coupler"), "");
+}
+
+}  // namespace
+}  // namespace fdcosim::launcher
+
+namespace fdcosim::launcher {
+namespace {
+
+// The environment the launcher adds to a solver: a child sees this
+// process's environment with the additions; the DEM of a coupled run beside
+// the FE gets passive OpenMP threads (supervisor.hpp says why), nothing
+// else does, and a wait policy the user set is left alone.
+TEST(SolverEnvironment, AChildSeesTheAddedVariables) {
+  ::setenv("FDCOSIM_TEST_INHERITED", "kept", 1);
+  ChildProcess child("env", {"/usr/bin/env"}, 0, {"FDCOSIM_TEST_ADDED=yes"});
+  std::string output;
+  char buffer[4096];
+  for (ssize_t n; (n = ::read(child.stdout_fd(), buffer, sizeof buffer)) > 0;) output.append(buffer, n);
+  while (!child.poll_exit()) ::usleep(1000);
+  EXPECT_NE(output.find("FDCOSIM_TEST_ADDED=yes\n"), std::string::npos) << output;
+  EXPECT_NE(output.find("FDCOSIM_TEST_INHERITED=kept\n"), std::string::npos) << output;
+  ::unsetenv("FDCOSIM_TEST_INHERITED");
+}
+
+TEST(SolverEnvironment, PassiveOpenMpThreadsOnlyForTheCoupledDemBesideTheFe) {
+  ::unsetenv("OMP_WAIT_POLICY");
+  ::unsetenv("GOMP_SPINCOUNT");
+  using protocol::Role;
+  const std::vector<std::string> passive = {"OMP_WAIT_POLICY=passive"};
+  EXPECT_EQ(solver_environment(Role::dem, false, true, true), passive);
+  EXPECT_TRUE(solver_environment(Role::dem, true, true, true).empty());    // its packing stage: the DEM alone
+  EXPECT_TRUE(solver_environment(Role::dem, false, false, true).empty());  // a solo DEM run
+  EXPECT_TRUE(solver_environment(Role::dem, false, true, false).empty());  // the FE on another host
+  EXPECT_TRUE(solver_environment(Role::fe, false, true, true).empty());
+  EXPECT_TRUE(solver_environment(std::nullopt, false, true, true).empty());  // the coupler
+  ::setenv("OMP_WAIT_POLICY", "active", 1);
+  EXPECT_TRUE(solver_environment(Role::dem, false, true, true).empty());
+  ::unsetenv("OMP_WAIT_POLICY");
+  ::setenv("GOMP_SPINCOUNT", "1000", 1);
+  EXPECT_TRUE(solver_environment(Role::dem, false, true, true).empty());
+  ::unsetenv("GOMP_SPINCOUNT");
 }
 
 }  // namespace

@@ -16,8 +16,10 @@ namespace fdcosim::launcher {
 class ChildProcess final : public LaunchedProcess {
  public:
   /// Starts argv[0] (a path). `process_group` 0 makes this child the leader
-  /// of a new group; otherwise it joins that group.
-  ChildProcess(std::string name, const std::vector<std::string>& argv, pid_t process_group);
+  /// of a new group; otherwise it joins that group. The child has this
+  /// process's environment with `environment` ("NAME=VALUE") added.
+  ChildProcess(std::string name, const std::vector<std::string>& argv, pid_t process_group,
+               const std::vector<std::string>& environment = {});
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;

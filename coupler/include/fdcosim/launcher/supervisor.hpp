@@ -37,4 +37,17 @@ struct RunOutcome {
 /// its last error lines.
 RunOutcome supervise_run(const RunOptions& options, const ResolvedCase& resolved, const RunPlan& plan = {});
 
+/// What the launcher adds to the environment of a solver it starts on this
+/// host. The DEM of a coupled run that shares this host with the FE gets
+/// OMP_WAIT_POLICY=passive: while the DEM waits for the coupler (the FE's
+/// step, in the serial scheme), OpenMP's idle threads spin by default and,
+/// on a machine whose cores the FE needs too, take its core. The quick
+/// pull-out's coupled run took 33.7 s so and 26.2 s with passive threads, the
+/// same answer to the last bit (docs/speed-vs-error.md). Alone (a stage, a
+/// solo run) the DEM keeps the spinning default (its packing is 10 % slower
+/// with passive threads), and a policy the user set (OMP_WAIT_POLICY,
+/// GOMP_SPINCOUNT) is left alone: then nothing is added.
+std::vector<std::string> solver_environment(std::optional<protocol::Role> role, bool stage, bool coupled,
+                                            bool fe_here);
+
 }  // namespace fdcosim::launcher
