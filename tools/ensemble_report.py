@@ -167,8 +167,9 @@ def report_lines(summary, runs):
         paper.PAPER_PEAK_DISPLACEMENT_M, paper.MEASURED_PEAK_DISPLACEMENT_M)
     row("leading-end strain at peak (µε)", "leading_end_strain_at_peak", 1e6, "%.0f", paper.PAPER_PEAK_STRAIN,
         paper.MEASURED_PEAK_STRAIN)
-    lines += ["", "Spread: %s; with one run of this case expect to be that far from the mean." %
-              summary["ensemble"]["spread"], "", pullout_report.expected_error_line(summary.get("expected_error")),
+    lines += ["", "Spread: the %s of the %d runs: one packing strays that far from their mean. The mean itself "
+              "strays from the mean of many packings by the standard error, s / √n." % (summary["ensemble"]["spread"], n),
+              "", pullout_report.expected_error_line(summary.get("expected_error")),
               "", "| seed | peak (kN) | at (mm) | strain at peak (µε) | wall time (s) | report |",
               "|---|---|---|---|---|---|"]
     for r in runs:
