@@ -10,9 +10,11 @@
 //   boundary stays within 0.03 of the zones' own. The tolerance is a quarter
 //   of the span between the random close (0.36) and random loose (0.44 to
 //   0.48) packings of spheres: a layer outside it would be a different state
-//   of the sand. Rings of one zone scatter by about 0.01; with sizes 2
-//   apart the boundary ring is about 0.025 denser than the zones, at the
-//   cases' 2.7 about 0.05 (the disabled test below);
+//   of the sand. Rings of one zone scatter by about 0.01; where two
+//   gradings far apart meet, the ring across the boundary packs denser
+//   (0.025 for sizes 2 apart, 0.05 for the cases' 2.7), so a transition ring
+//   of the grading halfway between separates them (ShellZone), and the
+//   rings across both its boundaries are checked;
 // - the radial stress carries across the boundary: σ_rr, the normal traction
 //   on the cylindrical boundary, is continuous in a bed at rest
 //   (equilibrium); on rings one coarse grain wide the boundary ring carries
@@ -36,7 +38,7 @@ constexpr double pi = 3.14159265358979323846;
 
 // The zoned bed: a pipe of radius 20 mm in a 0.2 m square box, a 25 mm
 // shell; BULK and SHELL are the two sieve curves.
-std::string zoned_case(const std::string& bulk, const std::string& shell) {
+std::string zoned_case(const std::string& bulk, const std::string& shell, const std::string& shell_keys = "") {
   return R"(
 [case]
 name = "zoned"
@@ -56,7 +58,7 @@ n_around = 24
 n_along = 6
 [dem.shell]
 thickness = 0.025
-psd = )" + shell + R"(
+)" + shell_keys + R"(psd = )" + shell + R"(
 [dem.packing]
 porosity = 0.44              # dense; this small box takes many rounds to 0.43
 deposition_friction_angle = 6.0
@@ -126,6 +128,12 @@ TEST(PackingZoned, ShellKeysAreCheckedAgainstThePipeAndTheBox) {
   EXPECT_NE(thick.find("dem.shell.thickness"), std::string::npos) << thick;
   EXPECT_NE(thick.find("below 0.1 m"), std::string::npos) << thick;
   EXPECT_EQ(message_of("[dem.shell]\nthickness = 0.08\n"), "");
+  // The transition ring counts: 0.08 m of shell and 0.03 m of ring reach the floor.
+  const std::string ring = message_of("[dem.shell]\nthickness = 0.08\ntransition = 0.03\n");
+  EXPECT_NE(ring.find("dem.shell.thickness"), std::string::npos) << ring;
+  EXPECT_NE(ring.find("transition"), std::string::npos) << ring;
+  const std::string negative = message_of("[dem.shell]\nthickness = 0.05\ntransition = -0.01\n");
+  EXPECT_NE(negative.find("dem.shell.transition"), std::string::npos) << negative;
   const std::string coarse = message_of("[dem.shell]\nthickness = 0.05\npsd = [[0.01, 0.0], [0.005, 100.0]]\n");
   EXPECT_NE(coarse.find("dem.shell.psd"), std::string::npos) << coarse;
   const std::string imported = message_of("[dem.packing]\nfile = \"p.csv\"\n[dem.shell]\nthickness = 0.05\n");
@@ -156,7 +164,7 @@ void expect_no_gap_and_no_layer(const ZonedBed& bed) {
   };
   // The grains of each zone are where they belong: the rings well inside the
   // shell hold the fine grading, those well outside it the coarse.
-  const std::vector<double> shell_rings{0.0325, 0.0375}, bulk_rings{0.0675, 0.0725, 0.0775, 0.0825};
+  const std::vector<double> shell_rings{0.0325, 0.0375}, bulk_rings{0.0725, 0.0775, 0.0825, 0.0875};
   for (double r : shell_rings) {
     EXPECT_GT(ring_at(r).mean_diameter, bed.fine_min) << "ring at " << r << " m";
     EXPECT_LT(ring_at(r).mean_diameter, bed.fine_max) << "ring at " << r << " m";
@@ -179,11 +187,14 @@ void expect_no_gap_and_no_layer(const ZonedBed& bed) {
   const double zone_porosity = 0.5 * (mean_of(shell_porosity) + mean_of(bulk_porosity));
   // The boundary ring is one coarse diameter wide, the finest on which a
   // porosity is a property of the packing rather than of single grains.
-  const auto across = radial_profile(simulation, s.pipe_centre[0], s.pipe_centre[1], boundary - 0.5 * coarse_d,
-                                     boundary + 0.5 * coarse_d, coarse_d, s.box.lower[0], s.box.upper[0]);
-  std::cout << "zones " << mean_of(shell_porosity) << " (shell), " << mean_of(bulk_porosity)
-            << " (bulk); boundary ring " << across.front().porosity << "\n";
-  EXPECT_NEAR(across.front().porosity, zone_porosity, 0.03);
+  // Both boundaries: the shell's and, beyond the transition ring, the bulk's.
+  for (const double at : {boundary, boundary + s.shell->transition}) {
+    const auto across = radial_profile(simulation, s.pipe_centre[0], s.pipe_centre[1], at - 0.5 * coarse_d,
+                                       at + 0.5 * coarse_d, coarse_d, s.box.lower[0], s.box.upper[0]);
+    std::cout << "zones " << mean_of(shell_porosity) << " (shell), " << mean_of(bulk_porosity)
+              << " (bulk); the ring across " << at * 1e3 << " mm " << across.front().porosity << "\n";
+    EXPECT_NEAR(across.front().porosity, zone_porosity, 0.03) << "the ring across " << at << " m";
+  }
   for (const RadialBin& b : bins) {
     if (b.inner >= s.pipe_radius + 2.0 * fine_d) {
       EXPECT_LT(b.porosity, 0.48) << "a gap at " << b.inner << " m";
@@ -212,18 +223,12 @@ void expect_no_gap_and_no_layer(const ZonedBed& bed) {
 
 TEST(PackingZoned, ShellMeetsTheBulkWithoutAGapOrALayer) { expect_no_gap_and_no_layer(kTwoToOne); }
 
-// A known defect, kept so that it shows: at the cases' size ratio the two
-// sizes pack into a layer about 0.05 denser than the zones along the
-// boundary (boundary ring 0.362 against 0.392 and 0.429; docs/validation.md,
-// "Zoned packings: the boundary"), so this check fails and is skipped with
-// that reason. FDCOSIM_KNOWN_FAILURES=1 runs it (a fix of the generation
-// should make it pass and remove the skip).
-TEST(PackingZoned, AtTheCasesSizeRatioTheShellMeetsTheBulkWithoutALayer) {
-  if (std::getenv("FDCOSIM_KNOWN_FAILURES") == nullptr)
-    GTEST_SKIP() << "known defect: at the cases' size ratio the boundary ring packs about 0.05 denser than the "
-                    "zones (docs/validation.md, \"Zoned packings: the boundary\"); FDCOSIM_KNOWN_FAILURES=1 runs it";
-  expect_no_gap_and_no_layer(kCasesRatio);
-}
+// At the cases' size ratio (2.7) one boundary between the two gradings
+// packed into a layer 0.05 denser than the zones (0.362 against 0.392 and
+// 0.429); the transition ring of half a bulk grain at the halfway grading,
+// the default, brings the rings across both boundaries to 0.390 and 0.388
+// (packing seeds 1 and 2) against zones of 0.411 and 0.412.
+TEST(PackingZoned, AtTheCasesSizeRatioTheShellMeetsTheBulkWithoutALayer) { expect_no_gap_and_no_layer(kCasesRatio); }
 
 }  // namespace
 }  // namespace fdcosim::dem

@@ -76,6 +76,15 @@ void read_shell_section(const cf::Section& section, SceneSettings& s) {
   shell.thickness = section.number(
       "thickness", kDefaultShellThickness, cf::positive(),
       "radial thickness of the zone of finer grains around the pipe, from its outer surface, m");
+  // One bulk grain (d50): at the cases' size ratio a ring of half that
+  // still left the full-size bed a layer 0.045 denser than the zones across
+  // its outer boundary (docs/validation.md, "Zoned packings: the boundary").
+  const double bulk_d50 = ParticleSizeDistribution(s.psd).diameter_at_fraction(0.5);
+  shell.transition = section.number(
+      "transition", bulk_d50, cf::non_negative(),
+      "radial thickness of a ring beyond the shell whose grading lies halfway between the shell's and the bulk's "
+      "(the geometric mean of their diameters at each percentage passing), so that no boundary joins gradings "
+      "far apart, m (default the bulk's d50; 0: none)");
   shell.psd = read_psd(section, kShellPsd,
                        "sieve curve of the shell's grains, rows [diameter m, percent passing] (default: the "
                        "paper-resolution grading, d50 = 15 mm)");
@@ -84,13 +93,15 @@ void read_shell_section(const cf::Section& section, SceneSettings& s) {
     section.fail("thickness", "a shell is made with the packing, and [dem.packing] file = " +
                                   s.packing_file.string() + " imports one");
   }
-  const double outer = s.pipe_radius + shell.thickness;
+  const double outer = s.pipe_radius + shell.thickness + shell.transition;
   const double room = std::min({s.pipe_centre[0] - s.box.lower[1], s.box.upper[1] - s.pipe_centre[0],
                                 s.pipe_centre[1] - s.box.lower[2], s.box.upper[2] - s.pipe_centre[1]});
   if (outer >= room) {
     std::ostringstream message;
-    message << shell.thickness << " m reaches a wall of the box: the pipe's axis is " << room
-            << " m from the nearest, so the thickness must be below " << room - s.pipe_radius << " m";
+    message << shell.thickness << " m" << (shell.transition > 0.0 ? " and its transition ring" : "")
+            << " reach a wall of the box: the pipe's axis is " << room << " m from the nearest, so the thickness"
+            << (shell.transition > 0.0 ? " and the transition together" : "") << " must be below "
+            << room - s.pipe_radius << " m";
     section.fail("thickness", message.str());
   }
   section.finish();

@@ -96,10 +96,25 @@ double solid_volume(const ParticleStore& particles) {
   return sum;
 }
 
-double shell_volume(const ShellZone& shell, const CylinderRegion& pipe, const Box& box) {
+double shell_volume(const ShellZone& shell, const CylinderRegion& pipe, const Box& box, double extra) {
   CylinderRegion outer = pipe;
-  outer.radius = pipe.radius + shell.thickness;
+  outer.radius = pipe.radius + shell.thickness + extra;
   return outer.volume_in(box) - pipe.volume_in(box);
+}
+
+std::vector<ParticleSizeDistribution::Row> transition_grading(const std::vector<ParticleSizeDistribution::Row>& fine,
+                                                              const ParticleSizeDistribution& coarse) {
+  const ParticleSizeDistribution shell(fine);
+  std::vector<double> levels;
+  for (const auto& row : fine) levels.push_back(row.percent_passing);
+  for (const auto& row : coarse.rows()) levels.push_back(row.percent_passing);
+  std::sort(levels.begin(), levels.end());
+  levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
+  std::vector<ParticleSizeDistribution::Row> rows;
+  for (double level : levels)
+    rows.push_back({std::sqrt(shell.diameter_at_fraction(level / 100.0) * coarse.diameter_at_fraction(level / 100.0)),
+                    level});
+  return rows;
 }
 
 Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSettings& settings,
@@ -112,49 +127,72 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
     throw std::invalid_argument("cloud: a shell needs a pipe along x");
   }
   const double pores = container_volume(settings.box, settings.pipe);
-  const double shell_part = settings.shell ? shell_volume(*settings.shell, *settings.pipe, settings.box) : 0.0;
   const double solid = (1.0 - settings.porosity) * pores;
   // Each zone holds the solid of its own volume: the bulk grading outside
   // the shell, the shell's inside it; both lists run largest first, and the
   // merged one is placed largest first (random sequential insertion finds
   // room for the small ones between the large).
+  // The zones, from the pipe outwards: the shell (0), the graded transition
+  // ring when it has a thickness (1), the bulk (2). Each grain belongs to one.
+  enum : int { kShell = 0, kTransition = 1, kBulk = 2 };
   struct Grain {
     double diameter;
-    bool shell;
+    int zone;
   };
-  // Σ r⁴ / Σ r³: the radius of a grading as its solid sees it.
-  const auto volume_weighted_radius = [](const std::vector<Grain>& list) {
+  // Σ r⁴ / Σ r³ of a zone's grains: the radius of its grading as its solid sees it.
+  const auto volume_weighted_radius = [](const std::vector<Grain>& list, int zone) {
     double r4 = 0.0, r3 = 0.0;
     for (const Grain& g : list) {
+      if (g.zone != zone) continue;
       const double r = 0.5 * g.diameter;
       r3 += r * r * r;
       r4 += r * r * r * r;
     }
     return r3 > 0.0 ? r4 / r3 : 0.0;
   };
+  const double shell_thickness = settings.shell ? settings.shell->thickness : 0.0;
+  const double transition = settings.shell ? settings.shell->transition : 0.0;
+  const double inner_part = settings.shell ? shell_volume(*settings.shell, *settings.pipe, settings.box, transition)
+                                           : 0.0;  // the shell and the transition ring
   std::vector<Grain> grains;
-  for (double d : distribution.sample_diameters((1.0 - settings.porosity) * (pores - shell_part), settings.seed))
-    grains.push_back({d, false});
-  // The boundary, blended over a coarse radius a: the coarse grains centred
-  // outside it reach into the shell, so that their solid fraction at a
-  // distance h inside is φ cap_fraction(h, a), and just outside it they
-  // leave as much unfilled (the caps of the centres that would lie inside).
-  // The fine grains fill what the coarse leave: a fine centre at h inside is
-  // kept with probability 1 − cap_fraction(h, a), one at h outside (up to a)
-  // with cap_fraction(h, a). The two profiles are mirror images about the
-  // boundary, so the shell's budget stays that of its own volume. This
-  // places the grains without a layer; growing and compacting them still
-  // makes one where the sizes mix, 0.025 denser than the zones for sizes 2
-  // apart and 0.05 for the cases' 2.7 (docs/validation.md).
-  double blend_radius = 0.0;
+  for (double d : distribution.sample_diameters((1.0 - settings.porosity) * (pores - inner_part), settings.seed))
+    grains.push_back({d, kBulk});
+  // Each boundary is blended over the outer zone's radius a: the outer
+  // zone's grains centred outside it reach into the inner zone, so that their
+  // solid fraction at a distance h inside is φ cap_fraction(h, a), and just
+  // outside it they leave as much unfilled (the caps of the centres that
+  // would lie inside). The inner zone's grains fill what the outer leave: a
+  // centre at h inside is kept with probability 1 − cap_fraction(h, a), one
+  // at h outside (up to a) with cap_fraction(h, a). The two profiles are
+  // mirror images about the boundary, so each zone's budget stays that of
+  // its own volume. This places the grains without a layer; growing and
+  // compacting them still packs denser where two gradings far apart mix
+  // (0.025 for sizes 2 apart, 0.05 for the cases' 2.7 across one boundary),
+  // which the transition ring, a grading halfway between (ShellZone),
+  // spreads over two boundaries of about 1.6 each (docs/validation.md).
+  double edge[3] = {0.0, shell_thickness, shell_thickness + transition};  // inner edge of each zone, from the pipe
+  double blend[3] = {0.0, 0.0, 0.0};  // the blend radius at each zone's inner edge
   if (settings.shell) {
-    blend_radius = volume_weighted_radius(grains);
+    blend[kBulk] = volume_weighted_radius(grains, kBulk);
+    if (transition > 0.0) {
+      const ParticleSizeDistribution graded(transition_grading(settings.shell->psd, distribution));
+      const double ring = shell_volume(*settings.shell, *settings.pipe, settings.box, transition) -
+                          shell_volume(*settings.shell, *settings.pipe, settings.box);
+      for (double d : graded.sample_diameters((1.0 - settings.porosity) * ring, settings.seed + 2))
+        grains.push_back({d, kTransition});
+      blend[kTransition] = volume_weighted_radius(grains, kTransition);
+    }
     const ParticleSizeDistribution fine(settings.shell->psd);
-    for (double d : fine.sample_diameters((1.0 - settings.porosity) * shell_part, settings.seed + 1))
-      grains.push_back({d, true});
+    for (double d : fine.sample_diameters((1.0 - settings.porosity) * shell_volume(*settings.shell, *settings.pipe,
+                                                                                   settings.box),
+                                          settings.seed + 1))
+      grains.push_back({d, kShell});
     std::stable_sort(grains.begin(), grains.end(),
                      [](const Grain& a, const Grain& b) { return a.diameter > b.diameter; });
   }
+  // The zone that lies outside zone z (its blend partner), -1 for the bulk.
+  const auto next_zone = [&](int zone) { return zone == kBulk ? -1 : zone == kShell && transition <= 0.0 ? kBulk
+                                                                                                      : zone + 1; };
   Box box = settings.box;
   if (settings.loose_porosity > settings.porosity) {
     if (settings.loose_porosity >= 1.0) throw std::invalid_argument("cloud: loose porosity must be < 1");
@@ -164,8 +202,8 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
   }
   // The cloud's box is raised along z, and the bed's compaction then
   // shortens every vertical distance by about raised / packed height: the
-  // shell is drawn that much taller in the cloud (an ellipse, its vertical
-  // semi-axis stretched) so that it ends round.
+  // zones are drawn that much taller in the cloud (ellipses, their vertical
+  // semi-axes stretched) so that they end round.
   const double vertical_stretch =
       (box.upper[2] - box.lower[2]) / (settings.box.upper[2] - settings.box.lower[2]);
   const double scale = settings.radius_scale;
@@ -173,26 +211,30 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
   InsertionGrid grid(box, 2.0 * largest);
   std::mt19937_64 random(settings.seed ^ 0x9e3779b97f4a7c15ull);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  // Where a shell grain's centre is drawn: the shell's bounding box (the
-  // stretched ellipse around the axis), clipped to the box.
-  Box shell_bounds = box;
+  // Where a grain of an inner zone is drawn: the bounding box of its outer
+  // blend (the stretched ellipse around the axis), clipped to the box.
+  Box zone_bounds[3] = {box, box, box};
   if (settings.shell) {
     const CylinderRegion& pipe = *settings.pipe;
-    const double outer = pipe.radius + settings.shell->thickness + blend_radius;
-    shell_bounds.lower[1] = std::max(box.lower[1], pipe.start.y() - outer);
-    shell_bounds.upper[1] = std::min(box.upper[1], pipe.start.y() + outer);
-    shell_bounds.lower[2] = std::max(box.lower[2], pipe.start.z() - outer * vertical_stretch);
-    shell_bounds.upper[2] = std::min(box.upper[2], pipe.start.z() + outer * vertical_stretch);
+    for (int zone : {kShell, kTransition}) {
+      const int outside = next_zone(zone);
+      const double outer = pipe.radius + edge[outside] + blend[outside];
+      zone_bounds[zone].lower[1] = std::max(box.lower[1], pipe.start.y() - outer);
+      zone_bounds[zone].upper[1] = std::min(box.upper[1], pipe.start.y() + outer);
+      zone_bounds[zone].lower[2] = std::max(box.lower[2], pipe.start.z() - outer * vertical_stretch);
+      zone_bounds[zone].upper[2] = std::min(box.upper[2], pipe.start.z() + outer * vertical_stretch);
+    }
   }
   if (shell_grains != nullptr)
-    *shell_grains = std::size_t(std::count_if(grains.begin(), grains.end(), [](const Grain& g) { return g.shell; }));
+    *shell_grains =
+        std::size_t(std::count_if(grains.begin(), grains.end(), [](const Grain& g) { return g.zone == kShell; }));
   Packing cloud;
   cloud.box = box;
   cloud.positions.reserve(grains.size());
   cloud.radii.reserve(grains.size());
   for (const Grain& grain : grains) {
     const double r = 0.5 * grain.diameter * scale;
-    const Box& region = grain.shell ? shell_bounds : box;
+    const Box& region = zone_bounds[grain.zone];
     bool placed = false;
     for (int attempt = 0; attempt < settings.max_attempts && !placed; ++attempt) {
       Vec3 x;
@@ -204,14 +246,14 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
       if (settings.pipe && settings.pipe->overlaps(x, r)) continue;
       if (settings.shell) {
         const double dy = x.y() - settings.pipe->start.y(), dz = x.z() - settings.pipe->start.z();
-        // signed distance from the boundary, > 0 outside (in the cloud's stretched frame)
-        const double beyond = std::hypot(dy, dz / vertical_stretch) - settings.pipe->radius -
-                              settings.shell->thickness;
-        if (!grain.shell && beyond < 0.0) continue;
-        if (grain.shell) {
-          if (beyond >= blend_radius) continue;
-          const double keep = beyond < 0.0 ? 1.0 - cap_fraction(-beyond, blend_radius)
-                                           : cap_fraction(beyond, blend_radius);
+        // distance from the pipe's surface (in the cloud's stretched frame)
+        const double from_pipe = std::hypot(dy, dz / vertical_stretch) - settings.pipe->radius;
+        if (grain.zone != kShell && from_pipe < edge[grain.zone]) continue;  // its inner edge: sharp
+        const int outside = next_zone(grain.zone);
+        if (outside >= 0) {  // its outer edge: blended over the outer zone's radius
+          const double beyond = from_pipe - edge[outside], a = blend[outside];
+          if (beyond >= a) continue;
+          const double keep = beyond < 0.0 ? 1.0 - cap_fraction(-beyond, a) : cap_fraction(beyond, a);
           if (unit(random) >= keep) continue;
         }
       }
@@ -226,7 +268,8 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
     }
     if (!placed) {
       throw std::runtime_error("cloud: no room for sphere " + std::to_string(cloud.size() + 1) +
-                               " of " + std::to_string(grains.size()) + (grain.shell ? " (in the shell)" : "") +
+                               " of " + std::to_string(grains.size()) +
+                               (grain.zone == kShell ? " (in the shell)" : grain.zone == kTransition ? " (in the shell's transition ring)" : "") +
                                " after " + std::to_string(settings.max_attempts) +
                                " tries; lower radius_scale or enlarge the box");
     }

@@ -40,7 +40,7 @@ namespace {
 /// the packing's algorithm or file format changes: the launcher's stage
 /// cache is keyed on it, not on this program's bytes.
 constexpr const char* kPackingStage = "packing";
-constexpr int kPackingStageVersion = 1;
+constexpr int kPackingStageVersion = 2;  // 2: a zoned packing's graded transition ring ([dem.shell] transition)
 
 // How far past the interface's stable step a run may start (the coupled
 // loop below): below it the coupler's lowering of the step saves the run.

@@ -33,11 +33,16 @@ struct CylinderRegion {
 /// shears as the pipe is pulled, and the bulk grading beyond it (where the
 /// soil only carries the surcharge). The shell reaches `thickness` from the
 /// pipe's surface; each zone holds the solid of its own volume at the target
-/// porosity, and the fine grains fill the boundary's first coarse radius on
-/// either side where the coarse leave room. (Grown and compacted, the bed
-/// still packs denser where the sizes mix: docs/validation.md.)
+/// porosity, and the finer grains fill each boundary's first coarse radius
+/// on either side where the coarser leave room. Two gradings far apart pack
+/// denser where they mix (0.05 at the cases' size ratio of 2.7), so a ring
+/// of `transition` beyond the shell holds a grading halfway between the
+/// two, its diameter at each percentage passing the geometric mean of
+/// theirs (transition_grading): two boundaries of a ratio of about 1.6
+/// instead of one of 2.7 (docs/validation.md, "Zoned packings: the boundary").
 struct ShellZone {
-  double thickness = 0.0;  ///< m, from the pipe's outer surface
+  double thickness = 0.0;   ///< m, from the pipe's outer surface
+  double transition = 0.0;  ///< m, the graded ring beyond the shell (0: none)
   std::vector<ParticleSizeDistribution::Row> psd;
 };
 
@@ -71,9 +76,15 @@ struct CloudSettings {
 Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSettings& settings,
                    std::size_t* shell_grains = nullptr);
 
-/// Volume of the shell in the packed box: π((R+t)² − R²) × the pipe's length
-/// inside it (the shell's cross-section must lie inside the box).
-double shell_volume(const ShellZone& shell, const CylinderRegion& pipe, const Box& box);
+/// Volume of the shell in the packed box: π((R+t+extra)² − R²) × the pipe's
+/// length inside it (the cross-section must lie inside the box); `extra`
+/// reaches beyond the shell (its transition ring: shell.transition).
+double shell_volume(const ShellZone& shell, const CylinderRegion& pipe, const Box& box, double extra = 0.0);
+
+/// The transition ring's grading: at each percentage passing of either
+/// curve, the geometric mean of the two curves' diameters there.
+std::vector<ParticleSizeDistribution::Row> transition_grading(const std::vector<ParticleSizeDistribution::Row>& fine,
+                                                              const ParticleSizeDistribution& coarse);
 
 /// Pore volume of the box: its volume less the pipe's part inside it, m³.
 double container_volume(const Box& box, const std::optional<CylinderRegion>& pipe);
