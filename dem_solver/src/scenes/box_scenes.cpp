@@ -98,8 +98,12 @@ void read_shell_section(const cf::Section& section, SceneSettings& s) {
                                 s.pipe_centre[1] - s.box.lower[2], s.box.upper[2] - s.pipe_centre[1]});
   if (outer >= room) {
     std::ostringstream message;
-    message << shell.thickness << " m" << (shell.transition > 0.0 ? " and its transition ring" : "")
-            << " reach a wall of the box: the pipe's axis is " << room << " m from the nearest, so the thickness"
+    message << shell.thickness << " m";
+    if (shell.transition > 0.0)
+      message << " and its transition ring of " << shell.transition << " m reach";
+    else
+      message << " reaches";
+    message << " a wall of the box: the pipe's axis is " << room << " m from the nearest, so the thickness"
             << (shell.transition > 0.0 ? " and the transition together" : "") << " must be below "
             << room - s.pipe_radius << " m";
     section.fail("thickness", message.str());
