@@ -90,7 +90,7 @@ def mean_curves(runs, column):
 def plot_ensemble(runs, column, scale, ylabel, paper_point, measured_point, out):
     grid, curves, mean, spread = mean_curves(runs, column)
     fig, ax = plt.subplots(figsize=(6, 4.2))
-    for k, (run, curve) in enumerate(zip(runs, curves)):
+    for k, curve in enumerate(curves):
         ax.plot(grid * 1e3, curve * scale, color="0.6", linewidth=0.8, label="each packing" if k == 0 else None)
     ax.fill_between(grid * 1e3, (mean - spread) * scale, (mean + spread) * scale, color="C0", alpha=0.2,
                     label="mean ± spread")

@@ -77,8 +77,8 @@ std::filesystem::path ensemble_run_folder(const std::filesystem::path& out, long
   return out / ("seed-" + std::to_string(seed));
 }
 
-int run_ensemble(const RunOptions& options, const EnsemblePlan& plan, const std::filesystem::path& out,
-                 double seconds_before) {
+int run_ensemble(const RunOptions& options, const EnsemblePlan& plan, const casefile::CaseFile& file,
+                 const std::filesystem::path& out, double seconds_before) {
   const auto begin = std::chrono::steady_clock::now();
   // Each seed's case is checked before the first run starts: a seed the
   // DEM refuses is named now, not after an hour of the others.
@@ -92,8 +92,6 @@ int run_ensemble(const RunOptions& options, const EnsemblePlan& plan, const std:
       return 1;
     }
   }
-  const ResolvedCase resolved(options.case_path, options.overrides);
-  const casefile::CaseFile file = resolved.read();
   const std::string case_name = coupler::read_case_settings(file.root()).name;
   std::cout << "fdcosim: [ensemble] " << plan.seeds.size() << " packings of " << case_name << " into "
             << out.string() << std::endl;

@@ -40,7 +40,7 @@ int run_case(const RunOptions& options) {
                                ensemble_seed_key + "=S --resume OUT/seed-S");
     const std::filesystem::path out =
         options.out ? *options.out : coupler::read_case_settings(file.root()).output_dir;
-    return run_ensemble(options, *ensemble, out,
+    return run_ensemble(options, *ensemble, file, out,
                         std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count());
   }
   // Read before anything starts: a bad [report] is refused now, not after the run.

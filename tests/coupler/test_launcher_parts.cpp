@@ -114,12 +114,6 @@ TEST(Endpoints, IpcSocketFileIsThePathOfAnIpcEndpointOnly) {
   EXPECT_EQ(coupler::ipc_socket_file("inproc://coupler"), "");
 }
 
-}  // namespace
-}  // namespace fdcosim::launcher
-
-namespace fdcosim::launcher {
-namespace {
-
 // The environment the launcher adds to a solver: a child sees this
 // process's environment with the additions; the DEM of a coupled run beside
 // the FE gets passive OpenMP threads (supervisor.hpp says why), nothing

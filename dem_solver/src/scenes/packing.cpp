@@ -128,12 +128,11 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
   }
   const double pores = container_volume(settings.box, settings.pipe);
   const double solid = (1.0 - settings.porosity) * pores;
-  // Each zone holds the solid of its own volume: the bulk grading outside
-  // the shell, the shell's inside it; both lists run largest first, and the
-  // merged one is placed largest first (random sequential insertion finds
-  // room for the small ones between the large).
   // The zones, from the pipe outwards: the shell (0), the graded transition
-  // ring when it has a thickness (1), the bulk (2). Each grain belongs to one.
+  // ring when it has a thickness (1), the bulk (2). Each zone holds the
+  // solid of its own volume in its own grading; the merged list is placed
+  // largest first (random sequential insertion finds room for the small
+  // ones between the large).
   enum : int { kShell = 0, kTransition = 1, kBulk = 2 };
   struct Grain {
     double diameter;
@@ -150,10 +149,10 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
     }
     return r3 > 0.0 ? r4 / r3 : 0.0;
   };
-  const double shell_thickness = settings.shell ? settings.shell->thickness : 0.0;
   const double transition = settings.shell ? settings.shell->transition : 0.0;
-  const double inner_part = settings.shell ? shell_volume(*settings.shell, *settings.pipe, settings.box, transition)
-                                           : 0.0;  // the shell and the transition ring
+  const double shell_part = settings.shell ? shell_volume(*settings.shell, *settings.pipe, settings.box) : 0.0;
+  const double inner_part =  // the shell and its transition ring
+      transition > 0.0 ? shell_volume(*settings.shell, *settings.pipe, settings.box, transition) : shell_part;
   std::vector<Grain> grains;
   for (double d : distribution.sample_diameters((1.0 - settings.porosity) * (pores - inner_part), settings.seed))
     grains.push_back({d, kBulk});
@@ -170,29 +169,27 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
   // (0.025 for sizes 2 apart, 0.05 for the cases' 2.7 across one boundary),
   // which the transition ring, a grading halfway between (ShellZone),
   // spreads over two boundaries of about 1.6 each (docs/validation.md).
-  double edge[3] = {0.0, shell_thickness, shell_thickness + transition};  // inner edge of each zone, from the pipe
-  double blend[3] = {0.0, 0.0, 0.0};  // the blend radius at each zone's inner edge
+  // Per zone: its inner edge (distance from the pipe's surface), the blend
+  // radius there (its own grains' radius), and the zone outside it (-1: none).
+  double edge[3] = {0.0, 0.0, 0.0}, blend[3] = {0.0, 0.0, 0.0};
+  int outside_of[3] = {kBulk, kBulk, -1};
   if (settings.shell) {
+    edge[kTransition] = settings.shell->thickness;
+    edge[kBulk] = settings.shell->thickness + transition;
     blend[kBulk] = volume_weighted_radius(grains, kBulk);
     if (transition > 0.0) {
       const ParticleSizeDistribution graded(transition_grading(settings.shell->psd, distribution));
-      const double ring = shell_volume(*settings.shell, *settings.pipe, settings.box, transition) -
-                          shell_volume(*settings.shell, *settings.pipe, settings.box);
-      for (double d : graded.sample_diameters((1.0 - settings.porosity) * ring, settings.seed + 2))
+      for (double d : graded.sample_diameters((1.0 - settings.porosity) * (inner_part - shell_part), settings.seed + 2))
         grains.push_back({d, kTransition});
       blend[kTransition] = volume_weighted_radius(grains, kTransition);
+      outside_of[kShell] = kTransition;
     }
     const ParticleSizeDistribution fine(settings.shell->psd);
-    for (double d : fine.sample_diameters((1.0 - settings.porosity) * shell_volume(*settings.shell, *settings.pipe,
-                                                                                   settings.box),
-                                          settings.seed + 1))
+    for (double d : fine.sample_diameters((1.0 - settings.porosity) * shell_part, settings.seed + 1))
       grains.push_back({d, kShell});
     std::stable_sort(grains.begin(), grains.end(),
                      [](const Grain& a, const Grain& b) { return a.diameter > b.diameter; });
   }
-  // The zone that lies outside zone z (its blend partner), -1 for the bulk.
-  const auto next_zone = [&](int zone) { return zone == kBulk ? -1 : zone == kShell && transition <= 0.0 ? kBulk
-                                                                                                      : zone + 1; };
   Box box = settings.box;
   if (settings.loose_porosity > settings.porosity) {
     if (settings.loose_porosity >= 1.0) throw std::invalid_argument("cloud: loose porosity must be < 1");
@@ -217,7 +214,7 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
   if (settings.shell) {
     const CylinderRegion& pipe = *settings.pipe;
     for (int zone : {kShell, kTransition}) {
-      const int outside = next_zone(zone);
+      const int outside = outside_of[zone];
       const double outer = pipe.radius + edge[outside] + blend[outside];
       zone_bounds[zone].lower[1] = std::max(box.lower[1], pipe.start.y() - outer);
       zone_bounds[zone].upper[1] = std::min(box.upper[1], pipe.start.y() + outer);
@@ -249,7 +246,7 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
         // distance from the pipe's surface (in the cloud's stretched frame)
         const double from_pipe = std::hypot(dy, dz / vertical_stretch) - settings.pipe->radius;
         if (grain.zone != kShell && from_pipe < edge[grain.zone]) continue;  // its inner edge: sharp
-        const int outside = next_zone(grain.zone);
+        const int outside = outside_of[grain.zone];
         if (outside >= 0) {  // its outer edge: blended over the outer zone's radius
           const double beyond = from_pipe - edge[outside], a = blend[outside];
           if (beyond >= a) continue;
@@ -269,7 +266,9 @@ Packing make_cloud(const ParticleSizeDistribution& distribution, const CloudSett
     if (!placed) {
       throw std::runtime_error("cloud: no room for sphere " + std::to_string(cloud.size() + 1) +
                                " of " + std::to_string(grains.size()) +
-                               (grain.zone == kShell ? " (in the shell)" : grain.zone == kTransition ? " (in the shell's transition ring)" : "") +
+                               (grain.zone == kShell        ? " (in the shell)"
+                                : grain.zone == kTransition ? " (in the shell's transition ring)"
+                                                            : "") +
                                " after " + std::to_string(settings.max_attempts) +
                                " tries; lower radius_scale or enlarge the box");
     }

@@ -44,11 +44,12 @@ std::optional<EnsemblePlan> read_ensemble(const casefile::Section& root, const s
 /// The folder of one seed's run in the ensemble's folder `out`: out/seed-S.
 std::filesystem::path ensemble_run_folder(const std::filesystem::path& out, long long seed);
 
-/// Runs `options`' case once per seed of `plan` (run_case with the seed's
-/// override and folder), stopping at the first that fails (the runs before
-/// it are kept), then writes out/ensemble.json and runs the ensemble's
-/// report. Every seed's case is checked before the first starts.
-int run_ensemble(const RunOptions& options, const EnsemblePlan& plan, const std::filesystem::path& out,
-                 double seconds_before);
+/// Runs `options`' case (`file`: it read with the options' overrides) once
+/// per seed of `plan` (run_case with the seed's override and folder),
+/// stopping at the first that fails (the runs before it are kept), then
+/// writes out/ensemble.json and runs the ensemble's report. Every seed's
+/// case is checked before the first starts.
+int run_ensemble(const RunOptions& options, const EnsemblePlan& plan, const casefile::CaseFile& file,
+                 const std::filesystem::path& out, double seconds_before);
 
 }  // namespace fdcosim::launcher
